@@ -1,0 +1,561 @@
+//! Packets and acknowledgements on the radio link: addresses, base64, checksum.
+//!
+//! A data packet is `<target><source><data><checksum>` followed by CR LF, where
+//! `<data>` is the payload in standard base64 without padding and
+//! `<checksum>` is two base64 characters: the XOR of the base64 values of
+//! every character at an even index (counting from 0, target included), and
+//! the same for the odd indices. An acknowledgement is
+//! `<target>$<checksum of the acknowledged packet>`.
+//!
+//! Parsing ([`parse`]) borrows the line and never allocates, so the robot's
+//! firmware model can use it with fixed buffers; [`decode`] is the owning
+//! convenience on top.
+
+use std::fmt;
+
+use base64::Engine as _;
+use base64::alphabet;
+use base64::engine::{DecodePaddingMode, GeneralPurpose, GeneralPurposeConfig};
+
+use super::ProtocolError;
+
+/// The base64 engine of the link: standard alphabet, no padding when
+/// encoding, padding refused when decoding, excess bits of the last
+/// character dropped.
+pub const BASE64: GeneralPurpose = GeneralPurpose::new(
+    &alphabet::STANDARD,
+    GeneralPurposeConfig::new()
+        .with_encode_padding(false)
+        .with_decode_padding_mode(DecodePaddingMode::RequireNone)
+        .with_decode_allow_trailing_bits(true),
+);
+
+/// The line terminator sent after every packet and acknowledgement.
+pub const LINE_END: &[u8; 2] = b"\r\n";
+
+/// The shortest data packet: target, source, one payload byte (two base64
+/// characters) and the checksum.
+pub const MIN_DATA_PACKET_LEN: usize = 6;
+
+/// The length of an acknowledgement line without its terminator.
+pub const ACK_LEN: usize = 4;
+
+/// The robot's receive buffer. A packet line longer than this (without its
+/// CR LF) is discarded by the robot, so the PC side never sends one.
+pub const ROBOT_RX_BUFFER: usize = 60;
+
+/// The largest payload that still fits the robot's receive buffer (42 bytes
+/// are 56 base64 characters, plus four of addressing and checksum).
+pub const MAX_ROBOT_PAYLOAD: usize = 42;
+
+/// The standard base64 alphabet, in order of value.
+const SYMBOLS: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+const INVALID: u8 = 0xff;
+
+/// Base64 value of every byte, or `INVALID`.
+const SEXTET: [u8; 256] = {
+    let mut table = [INVALID; 256];
+    let mut i = 0;
+    while i < 64 {
+        table[SYMBOLS[i] as usize] = i as u8;
+        i += 1;
+    }
+    table
+};
+
+/// The base64 value (0-63) of a character, if it is in the alphabet.
+pub fn sextet(byte: u8) -> Option<u8> {
+    match SEXTET[byte as usize] {
+        INVALID => None,
+        value => Some(value),
+    }
+}
+
+/// Who a packet is for or from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Address {
+    /// `1`: the defender (Group 11's robot).
+    Defender,
+    /// `2`: the attacker (Group 12's robot).
+    Attacker,
+    /// `c`: the computer.
+    Computer,
+    /// `d`: a debug message from a robot to the computer.
+    Debug,
+    /// `e`: an error message from a robot to the computer.
+    Error,
+}
+
+impl Address {
+    /// Every address, in the order of the spec.
+    pub const ALL: [Address; 5] = [
+        Address::Defender,
+        Address::Attacker,
+        Address::Computer,
+        Address::Debug,
+        Address::Error,
+    ];
+
+    /// The character that stands for this address on the wire.
+    pub const fn as_byte(self) -> u8 {
+        match self {
+            Address::Defender => b'1',
+            Address::Attacker => b'2',
+            Address::Computer => b'c',
+            Address::Debug => b'd',
+            Address::Error => b'e',
+        }
+    }
+
+    /// The address a wire character stands for.
+    pub const fn from_byte(byte: u8) -> Option<Address> {
+        match byte {
+            b'1' => Some(Address::Defender),
+            b'2' => Some(Address::Attacker),
+            b'c' => Some(Address::Computer),
+            b'd' => Some(Address::Debug),
+            b'e' => Some(Address::Error),
+            _ => None,
+        }
+    }
+
+    /// A device on the link (a robot or the computer); only devices send
+    /// packets and acknowledgements, and only devices are acknowledged.
+    pub const fn is_device(self) -> bool {
+        matches!(
+            self,
+            Address::Defender | Address::Attacker | Address::Computer
+        )
+    }
+
+    /// One of our robots, whose packets carry ABI instructions.
+    pub const fn is_robot(self) -> bool {
+        matches!(self, Address::Defender | Address::Attacker)
+    }
+
+    /// A human name for logs and tools.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Address::Defender => "defender",
+            Address::Attacker => "attacker",
+            Address::Computer => "computer",
+            Address::Debug => "debug message",
+            Address::Error => "error message",
+        }
+    }
+}
+
+impl fmt::Display for Address {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.as_byte() as char)
+    }
+}
+
+/// The two checksum characters of a packet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Checksum(pub [u8; 2]);
+
+impl Checksum {
+    /// The checksum of the characters of a packet before its checksum.
+    ///
+    /// Characters outside the base64 alphabet have no value; they count as
+    /// zero here, and [`parse`] refuses lines that contain them anyway.
+    pub fn of(text: &[u8]) -> Checksum {
+        let mut even = 0u8;
+        let mut odd = 0u8;
+        for pair in text.chunks(2) {
+            even ^= sextet(pair[0]).unwrap_or(0);
+            if let Some(&b) = pair.get(1) {
+                odd ^= sextet(b).unwrap_or(0);
+            }
+        }
+        Checksum([SYMBOLS[even as usize], SYMBOLS[odd as usize]])
+    }
+
+    /// The checksum as a two-character string.
+    pub fn as_str(&self) -> &str {
+        // Both bytes come from the base64 alphabet or were checked to be in it.
+        std::str::from_utf8(&self.0).unwrap_or("??")
+    }
+}
+
+impl fmt::Display for Checksum {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A line parsed without copying: a data packet whose payload is still
+/// base64 text, or an acknowledgement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RawLine<'a> {
+    /// A data packet.
+    Data {
+        /// Who it is for.
+        target: Address,
+        /// Who sent it.
+        source: Address,
+        /// The payload as base64 text, already checked to be decodable.
+        data: &'a [u8],
+        /// Its checksum, already checked.
+        checksum: Checksum,
+    },
+    /// An acknowledgement.
+    Ack(Ack),
+}
+
+impl RawLine<'_> {
+    /// The number of payload bytes the base64 text decodes to.
+    pub fn payload_len(&self) -> usize {
+        match self {
+            RawLine::Data { data, .. } => data.len() * 6 / 8,
+            RawLine::Ack(_) => 0,
+        }
+    }
+
+    /// Decode the payload into `buf`, returning the filled part. Fails only
+    /// when `buf` is shorter than [`RawLine::payload_len`].
+    pub fn payload_into<'b>(&self, buf: &'b mut [u8]) -> Result<&'b [u8], ProtocolError> {
+        let RawLine::Data { data, .. } = self else {
+            return Ok(&buf[..0]);
+        };
+        let needed = self.payload_len();
+        if buf.len() < needed {
+            return Err(ProtocolError::PayloadTooLong {
+                len: needed,
+                max: buf.len(),
+            });
+        }
+        let n = BASE64
+            .decode_slice(data, buf)
+            .map_err(|_| ProtocolError::BadBase64Length { len: data.len() })?;
+        Ok(&buf[..n])
+    }
+}
+
+/// Parse one line (without its line terminator) into a data packet or an
+/// acknowledgement, checking characters, length, addresses and checksum.
+pub fn parse(line: &[u8]) -> Result<RawLine<'_>, ProtocolError> {
+    if line.len() >= 2 && line[1] == b'$' {
+        return parse_ack(line);
+    }
+    if let Some(offset) = line.iter().position(|&b| sextet(b).is_none()) {
+        return Err(ProtocolError::BadCharacter {
+            byte: line[offset],
+            offset,
+        });
+    }
+    if line.len() < MIN_DATA_PACKET_LEN {
+        return Err(ProtocolError::TooShort { len: line.len() });
+    }
+    let (body, sum) = line.split_at(line.len() - 2);
+    let data = &body[2..];
+    if data.len() % 4 == 1 {
+        return Err(ProtocolError::BadBase64Length { len: data.len() });
+    }
+    let target = address(line[0], 0)?;
+    let source = address(line[1], 1)?;
+    if !source.is_device() {
+        return Err(ProtocolError::BadSource { address: source });
+    }
+    let expected = Checksum::of(body);
+    if expected.0 != [sum[0], sum[1]] {
+        return Err(ProtocolError::BadChecksum {
+            expected,
+            found: Checksum([sum[0], sum[1]]),
+        });
+    }
+    Ok(RawLine::Data {
+        target,
+        source,
+        data,
+        checksum: expected,
+    })
+}
+
+fn parse_ack(line: &[u8]) -> Result<RawLine<'_>, ProtocolError> {
+    if let Some(offset) = line
+        .iter()
+        .enumerate()
+        .position(|(i, &b)| i != 1 && sextet(b).is_none())
+    {
+        return Err(ProtocolError::BadCharacter {
+            byte: line[offset],
+            offset,
+        });
+    }
+    if line.len() != ACK_LEN {
+        return Err(ProtocolError::BadAckLength { len: line.len() });
+    }
+    let target = address(line[0], 0)?;
+    if !target.is_device() {
+        return Err(ProtocolError::BadAckTarget { target });
+    }
+    Ok(RawLine::Ack(Ack {
+        target,
+        checksum: Checksum([line[2], line[3]]),
+    }))
+}
+
+fn address(byte: u8, offset: usize) -> Result<Address, ProtocolError> {
+    Address::from_byte(byte).ok_or(ProtocolError::UnknownAddress { byte, offset })
+}
+
+/// A data packet with its payload decoded.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Packet {
+    /// Who it is for.
+    pub target: Address,
+    /// Who sends it.
+    pub source: Address,
+    /// The binary payload: ABI instructions for a robot, text for `d`/`e`.
+    pub payload: Vec<u8>,
+}
+
+impl Packet {
+    /// A packet of raw payload bytes.
+    pub fn new(target: Address, source: Address, payload: impl Into<Vec<u8>>) -> Packet {
+        Packet {
+            target,
+            source,
+            payload: payload.into(),
+        }
+    }
+
+    /// A debug (`d`) or error (`e`) message from a robot carrying text.
+    pub fn message(kind: Address, robot: Address, text: &str) -> Packet {
+        Packet::new(kind, robot, text.as_bytes())
+    }
+
+    /// The packet line without CR LF.
+    pub fn encode(&self) -> String {
+        let mut line = String::with_capacity(4 + self.payload.len().div_ceil(3) * 4);
+        line.push(self.target.as_byte() as char);
+        line.push(self.source.as_byte() as char);
+        BASE64.encode_string(&self.payload, &mut line);
+        let sum = Checksum::of(line.as_bytes());
+        line.push_str(sum.as_str());
+        line
+    }
+
+    /// The packet line with its CR LF, ready to write to the serial port.
+    pub fn to_line(&self) -> Vec<u8> {
+        let mut bytes = self.encode().into_bytes();
+        bytes.extend_from_slice(LINE_END);
+        bytes
+    }
+
+    /// The checksum of this packet, which its acknowledgement carries.
+    pub fn checksum(&self) -> Checksum {
+        let line = self.encode();
+        let bytes = line.as_bytes();
+        Checksum([bytes[bytes.len() - 2], bytes[bytes.len() - 1]])
+    }
+
+    /// The acknowledgement the target sends back for this packet.
+    pub fn ack(&self) -> Ack {
+        Ack {
+            target: self.source,
+            checksum: self.checksum(),
+        }
+    }
+
+    /// The payload as text, for debug and error messages (invalid UTF-8 is
+    /// shown with replacement characters).
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.payload).into_owned()
+    }
+
+    /// Whether the robot's receive buffer can hold this packet.
+    pub fn fits_robot_buffer(&self) -> bool {
+        self.payload.len() <= MAX_ROBOT_PAYLOAD
+    }
+}
+
+/// An acknowledgement: `<target>$<checksum>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Ack {
+    /// The device the acknowledgement goes to (the sender of the packet).
+    pub target: Address,
+    /// The checksum of the acknowledged packet.
+    pub checksum: Checksum,
+}
+
+impl Ack {
+    /// The acknowledgement line without CR LF.
+    pub fn encode(&self) -> String {
+        let mut line = String::with_capacity(ACK_LEN);
+        line.push(self.target.as_byte() as char);
+        line.push('$');
+        line.push_str(self.checksum.as_str());
+        line
+    }
+
+    /// The acknowledgement line with its CR LF.
+    pub fn to_line(&self) -> Vec<u8> {
+        let mut bytes = self.encode().into_bytes();
+        bytes.extend_from_slice(LINE_END);
+        bytes
+    }
+}
+
+/// A decoded line: a data packet or an acknowledgement.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Message {
+    /// A data packet.
+    Data(Packet),
+    /// An acknowledgement.
+    Ack(Ack),
+}
+
+/// Parse and decode one line (without its line terminator).
+pub fn decode(line: &[u8]) -> Result<Message, ProtocolError> {
+    match parse(line)? {
+        RawLine::Ack(ack) => Ok(Message::Ack(ack)),
+        raw @ RawLine::Data { target, source, .. } => {
+            let mut payload = vec![0; raw.payload_len()];
+            let n = raw.payload_into(&mut payload)?.len();
+            payload.truncate(n);
+            Ok(Message::Data(Packet {
+                target,
+                source,
+                payload,
+            }))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spec_checksum_example() {
+        assert_eq!(Checksum::of(b"dt6bas2").as_str(), "La");
+    }
+
+    #[test]
+    fn sextet_covers_the_standard_alphabet() {
+        assert_eq!(sextet(b'A'), Some(0));
+        assert_eq!(sextet(b'a'), Some(26));
+        assert_eq!(sextet(b'0'), Some(52));
+        assert_eq!(sextet(b'+'), Some(62));
+        assert_eq!(sextet(b'/'), Some(63));
+        assert_eq!(sextet(b'$'), None);
+        assert_eq!(sextet(b'='), None);
+        assert_eq!(sextet(b'-'), None);
+    }
+
+    #[test]
+    fn encode_then_parse() {
+        let packet = Packet::new(Address::Defender, Address::Computer, [6]);
+        let line = packet.encode();
+        assert_eq!(line, "1cBg08");
+        assert_eq!(decode(line.as_bytes()), Ok(Message::Data(packet)));
+    }
+
+    #[test]
+    fn excess_bits_of_the_last_character_are_dropped() {
+        // "Bg" and "Bh" both carry 0x06 in their first eight bits.
+        let line = format!("1cBh{}", Checksum::of(b"1cBh"));
+        let Ok(Message::Data(p)) = decode(line.as_bytes()) else {
+            panic!("{line} should decode");
+        };
+        assert_eq!(p.payload, vec![6]);
+    }
+
+    #[test]
+    fn padding_is_refused() {
+        let body = b"1cBg==";
+        let line = [body.as_slice(), Checksum::of(body).as_str().as_bytes()].concat();
+        assert!(matches!(
+            decode(&line),
+            Err(ProtocolError::BadCharacter { byte: b'=', .. })
+        ));
+    }
+
+    #[test]
+    fn payload_into_refuses_a_short_buffer() {
+        let line = Packet::new(Address::Defender, Address::Computer, [1, 2, 3, 4]).encode();
+        let raw = parse(line.as_bytes()).unwrap();
+        let mut small = [0u8; 3];
+        assert!(raw.payload_into(&mut small).is_err());
+        let mut big = [0u8; 8];
+        assert_eq!(raw.payload_into(&mut big).unwrap(), &[1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn ack_round_trip() {
+        let packet = Packet::new(Address::Defender, Address::Computer, [6]);
+        let ack = packet.ack();
+        assert_eq!(ack.encode(), "c$08");
+        assert_eq!(decode(b"c$08"), Ok(Message::Ack(ack)));
+    }
+
+    #[test]
+    fn ack_errors() {
+        assert_eq!(decode(b"c$0"), Err(ProtocolError::BadAckLength { len: 3 }));
+        assert_eq!(
+            decode(b"d$08"),
+            Err(ProtocolError::BadAckTarget {
+                target: Address::Debug
+            })
+        );
+        assert!(matches!(
+            decode(b"c$0!"),
+            Err(ProtocolError::BadCharacter { offset: 3, .. })
+        ));
+    }
+
+    #[test]
+    fn data_errors() {
+        assert_eq!(decode(b""), Err(ProtocolError::TooShort { len: 0 }));
+        assert_eq!(decode(b"1cAA"), Err(ProtocolError::TooShort { len: 4 }));
+        assert_eq!(decode(b"1cAAA"), Err(ProtocolError::TooShort { len: 5 }));
+        assert_eq!(
+            decode(b"1cAAAAAxx"),
+            Err(ProtocolError::BadBase64Length { len: 5 })
+        );
+        assert_eq!(
+            decode(b"xcBgAA"),
+            Err(ProtocolError::UnknownAddress {
+                byte: b'x',
+                offset: 0
+            })
+        );
+        let body = b"1dBg";
+        let line = [body.as_slice(), Checksum::of(body).as_str().as_bytes()].concat();
+        assert_eq!(
+            decode(&line),
+            Err(ProtocolError::BadSource {
+                address: Address::Debug
+            })
+        );
+        assert!(matches!(
+            decode(b"1cBg09"),
+            Err(ProtocolError::BadChecksum { .. })
+        ));
+        assert!(matches!(
+            decode(b"1cBg08\r"),
+            Err(ProtocolError::BadCharacter {
+                byte: b'\r',
+                offset: 6
+            })
+        ));
+    }
+
+    #[test]
+    fn robot_buffer_limit() {
+        let fits = Packet::new(Address::Defender, Address::Computer, [0; MAX_ROBOT_PAYLOAD]);
+        assert!(fits.fits_robot_buffer());
+        assert!(fits.encode().len() <= ROBOT_RX_BUFFER);
+        let too_long = Packet::new(
+            Address::Defender,
+            Address::Computer,
+            [0; MAX_ROBOT_PAYLOAD + 1],
+        );
+        assert!(!too_long.fits_robot_buffer());
+        assert!(too_long.encode().len() > ROBOT_RX_BUFFER);
+    }
+}
