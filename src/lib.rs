@@ -1,7 +1,17 @@
 //! Tractor Crab: robot football from an overhead camera.
 //!
+//! `crab` watches a pitch with an overhead camera, keeps a smoothed model of
+//! the world, picks goals and actions for our robots from plans written as
+//! RON files, and radios instructions to the robots over a serial RF link.
+//! See `DESIGN.md` in the project's shared folder for the architecture;
+//! modules arrive one issue at a time:
+//!
 //! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);
+//! - [`cli`]: the command line of the spec's appendix C and the subcommands;
+//! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`suggest`]: "did you mean" for misspelt names.
 
+pub mod cli;
+pub mod logging;
 pub mod protocol;
 pub mod suggest;

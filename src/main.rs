@@ -1,5 +1,18 @@
-//! `crab`: the command line arrives in the next commit.
+//! `crab`: parse the command line, run, and turn the outcome into an exit status.
 
-fn main() {
-    println!("crab {}", env!("CARGO_PKG_VERSION"));
+use std::process::ExitCode;
+
+use clap::Parser;
+use tractor_crab::cli::{self, Cli};
+
+fn main() -> ExitCode {
+    // clap exits with status 2 on bad usage, 0 for --help and --version.
+    let args = Cli::parse();
+    match cli::run(args) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("crab: {e:#}");
+            ExitCode::from(2)
+        }
+    }
 }

@@ -1,0 +1,122 @@
+//! Logging set-up: the spec's `-l` level list and `-z` purple output, on tracing.
+//!
+//! The original took a list of levels to show (`-l info,error` shows info
+//! and error lines only), so the filter here enables exactly the listed
+//! levels rather than a minimum. Log lines go to standard error; with
+//! `visible` each line is wrapped in the ANSI colour purple (magenta).
+
+use std::io::{self, Write};
+
+use tracing::{Level, Metadata};
+use tracing_subscriber::filter::filter_fn;
+use tracing_subscriber::fmt::MakeWriter;
+use tracing_subscriber::prelude::*;
+
+/// The levels shown when `-l` is not given.
+pub const DEFAULT_LEVELS: [Level; 3] = [Level::INFO, Level::WARN, Level::ERROR];
+
+/// The ANSI escape that starts purple text.
+pub const PURPLE: &[u8] = b"\x1b[35m";
+/// The ANSI escape that ends coloured text.
+pub const RESET: &[u8] = b"\x1b[0m";
+
+/// Whether an event at `level` is shown with the given level list.
+pub fn shows(levels: &[Level], level: &Level) -> bool {
+    levels.contains(level)
+}
+
+/// Install the global subscriber. Calling it twice keeps the first one.
+pub fn init(levels: &[Level], visible: bool) {
+    let levels = levels.to_vec();
+    let filter = filter_fn(move |meta: &Metadata<'_>| shows(&levels, meta.level()));
+    let layer = tracing_subscriber::fmt::layer()
+        .with_ansi(false)
+        .with_target(false)
+        .with_writer(Stderr { visible });
+    let _ = tracing_subscriber::registry()
+        .with(layer.with_filter(filter))
+        .try_init();
+}
+
+/// Makes writers to standard error, purple or plain.
+#[derive(Debug, Clone, Copy)]
+struct Stderr {
+    visible: bool,
+}
+
+impl<'a> MakeWriter<'a> for Stderr {
+    type Writer = Tint<io::StderrLock<'static>>;
+
+    fn make_writer(&'a self) -> Self::Writer {
+        Tint::new(io::stderr().lock(), self.visible)
+    }
+}
+
+/// A writer that wraps every line it is given in purple when asked to.
+/// The fmt layer writes one whole event per `write` call.
+#[derive(Debug)]
+pub struct Tint<W> {
+    inner: W,
+    visible: bool,
+}
+
+impl<W: Write> Tint<W> {
+    /// Wrap `inner`; `visible` turns the colour on.
+    pub fn new(inner: W, visible: bool) -> Tint<W> {
+        Tint { inner, visible }
+    }
+}
+
+impl<W: Write> Write for Tint<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if !self.visible {
+            return self.inner.write(buf);
+        }
+        for line in buf.split_inclusive(|&b| b == b'\n') {
+            let (text, newline) = match line.strip_suffix(b"\n") {
+                Some(text) => (text, true),
+                None => (line, false),
+            };
+            self.inner.write_all(PURPLE)?;
+            self.inner.write_all(text)?;
+            self.inner.write_all(RESET)?;
+            if newline {
+                self.inner.write_all(b"\n")?;
+            }
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exactly_the_listed_levels_are_shown() {
+        let levels = [Level::DEBUG, Level::ERROR];
+        assert!(shows(&levels, &Level::DEBUG));
+        assert!(shows(&levels, &Level::ERROR));
+        assert!(!shows(&levels, &Level::INFO));
+        assert!(!shows(&levels, &Level::WARN));
+        assert!(!shows(&DEFAULT_LEVELS, &Level::DEBUG));
+    }
+
+    #[test]
+    fn visible_wraps_each_line_in_purple() {
+        let mut out = Vec::new();
+        Tint::new(&mut out, true).write_all(b"one\ntwo\n").unwrap();
+        assert_eq!(out, b"\x1b[35mone\x1b[0m\n\x1b[35mtwo\x1b[0m\n");
+    }
+
+    #[test]
+    fn plain_output_is_untouched() {
+        let mut out = Vec::new();
+        Tint::new(&mut out, false).write_all(b"one\n").unwrap();
+        assert_eq!(out, b"one\n");
+    }
+}

@@ -1,0 +1,251 @@
+//! The `crab` binary as scripts and people use it: output forms and exit codes.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn crab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(args)
+        .output()
+        .expect("crab runs")
+}
+
+fn crab_stdin(args: &[&str], input: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("crab runs");
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn encode_prints_the_line_and_a_newline() {
+    let o = crab(&[
+        "packet",
+        "encode",
+        "--to",
+        "1",
+        "--from",
+        "c",
+        "GRABBER_OPEN",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), "1cBg08\n");
+    // Unquoted words, a negative argument and degrees.
+    let o = crab(&[
+        "packet", "encode", "--to", "1", "--from", "c", "SPIN", "-90deg;", "KICK", "100",
+    ]);
+    assert_eq!(stdout(&o), "1cA+jqBGQAHO\n", "{}", stderr(&o));
+    let o = crab(&[
+        "packet", "encode", "--to", "2", "--from", "c", "--hex", "02 38 ff",
+    ]);
+    assert_eq!(stdout(&o), "2cAjj/VA\n");
+    let o = crab(&[
+        "packet", "encode", "--to", "d", "--from", "1", "--text", "hi",
+    ]);
+    assert_eq!(stdout(&o), "d1aGkjz\n");
+}
+
+#[test]
+fn encode_errors_exit_2_and_print_nothing() {
+    for args in [
+        &["packet", "encode", "--to", "1", "--from", "c", "STRAT 5"][..],
+        &["packet", "encode", "--to", "1", "--from", "c"],
+        &[
+            "packet", "encode", "--to", "1", "--from", "c", "--hex", "06", "WAIT 1",
+        ],
+        &[
+            "packet", "encode", "--to", "x", "--from", "c", "--hex", "06",
+        ],
+        &[
+            "packet", "encode", "--to", "1", "--from", "d", "--hex", "06",
+        ],
+        &["packet", "encode", "--to", "1", "--from", "c", "--hex", "0"],
+        &[
+            "packet", "encode", "--to", "1", "--from", "c", "--text", "hi",
+        ],
+    ] {
+        let o = crab(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert!(!stderr(&o).is_empty(), "{args:?}");
+    }
+    let o = crab(&[
+        "packet",
+        "encode",
+        "--to",
+        "1",
+        "--from",
+        "c",
+        "WAIT 1; STRAT 5",
+    ]);
+    assert!(stderr(&o).contains("did you mean STRAIT"), "{}", stderr(&o));
+}
+
+#[test]
+fn decode_json_is_one_object() {
+    let o = crab(&["packet", "decode", "1cBgI4/wMYFQRkAAD6AAFkAAcBG", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(out.lines().count(), 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        v,
+        serde_json::json!({
+            "kind": "data", "target": "1", "source": "c",
+            "payload_hex": "060238ff03181504640000fa0001640007", "checksum": "BG",
+            "instructions": ["GRABBER_OPEN", "STRAIT -200", "SPIN 5400", "KICK 100",
+                             "WAIT 250", "BRAKE 100", "GRABBER_CLOSE"]
+        })
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&crab(&["packet", "decode", "--json", "c$08"]))).unwrap();
+    assert_eq!(v["kind"], "ack");
+    assert_eq!(v["target"], "c");
+    assert_eq!(v["checksum"], "08");
+    assert!(v.get("source").is_none());
+    let v: serde_json::Value = serde_json::from_str(&stdout(&crab(&[
+        "packet",
+        "decode",
+        "--json",
+        "e2b3ZlcmZsb3ceZ",
+    ])))
+    .unwrap();
+    assert_eq!(v["message"], "overflow");
+    assert_eq!(v["source"], "2");
+    assert!(v.get("instructions").is_none());
+}
+
+#[test]
+fn decode_text_form_and_terminators() {
+    let o = crab(&["packet", "decode", "2cAjj/VA\r\n"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("data packet to 2 (attacker) from c (computer)"),
+        "{out}"
+    );
+    assert!(out.contains("instructions: STRAIT -200"), "{out}");
+    assert!(crab(&["packet", "decode", "2cAjj/VA\n"]).status.success());
+}
+
+#[test]
+fn invalid_lines_exit_1_with_a_one_line_reason() {
+    for (line, reason) in [
+        ("1cBg09", "bad checksum"),
+        ("1c!g08", "bad character"),
+        ("1cB", "too short"),
+        ("1cBgUg8", "unknown opcode 0x05 at offset 1"),
+        ("1cAgEx8", "truncated argument"),
+        ("2cAjj/VA\r", "bad character"),
+        ("", "too short"),
+    ] {
+        let o = crab(&["packet", "decode", line]);
+        assert_eq!(o.status.code(), Some(1), "{line:?}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert_eq!(err.lines().count(), 1, "{line:?}: {err}");
+        assert!(err.contains(reason), "{line:?}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
+fn decode_reads_a_capture_from_stdin() {
+    let o = crab_stdin(
+        &["packet", "decode", "-", "--json"],
+        b"1cBg08\r\nnoise\r\nc$08\r\n2cAjj/VA",
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let kinds: Vec<serde_json::Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(kinds.len(), 3);
+    assert_eq!(kinds[2]["instructions"][0], "STRAIT -200");
+    assert!(stderr(&o).contains("line 2: invalid"), "{}", stderr(&o));
+    let o = crab_stdin(&["packet", "decode", "-"], b"1cBg08\nc$08\n");
+    assert!(o.status.success());
+}
+
+#[test]
+fn logging_levels_and_purple() {
+    // An undecodable robot payload is encoded anyway, with a warning.
+    let args = [
+        "packet", "encode", "--to", "1", "--from", "c", "--hex", "ff",
+    ];
+    let o = crab(&args);
+    assert_eq!(stdout(&o), "1c/wKs\n");
+    assert!(
+        stderr(&o).contains("WARN") && stderr(&o).contains("unknown opcode"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("\x1b["));
+    let o = crab(&[&args[..], &["-z"]].concat());
+    assert!(
+        stderr(&o).starts_with("\x1b[35m") && stderr(&o).contains("\x1b[0m"),
+        "{:?}",
+        stderr(&o)
+    );
+    let o = crab(&[&args[..], &["-l", "error"]].concat());
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+}
+
+#[test]
+fn bad_flags_exit_2() {
+    for args in [
+        &["-c", "green"][..],
+        &["--goal", "middle"],
+        &["--pitch", "7"],
+        &["-l", "loud"],
+        &["--plan", "no_such_plan"],
+        &["--pitch", "/no/such/pitch.ron"],
+        &["-1", "/dev/no-such-tty"],
+        &["packet", "decode"],
+    ] {
+        let o = crab(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+    let o = crab(&["-2", "/dev/no-such-tty"]);
+    assert!(stderr(&o).contains("attacker") && stderr(&o).contains("ls /dev/ttyACM*"));
+}
+
+#[test]
+fn help_lists_every_appendix_c_flag() {
+    let o = crab(&["--help"]);
+    assert!(o.status.success());
+    let help = stdout(&o);
+    for flag in [
+        "-h, --help",
+        "-z, --visible",
+        "-1, --defender",
+        "-2, --attacker",
+        "-l, --logging",
+        "-c, --color",
+        "-p, --plan",
+        "-g, --goal",
+        "--pitch",
+        "packet",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from:\n{help}");
+    }
+}
+
+#[test]
+fn a_checked_configuration_is_summarised() {
+    let o = crab(&["-c", "b", "-g", "left", "--pitch", "0", "-p", "Cargo.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("blue") && stdout(&o).contains("room 3.D03"));
+}
