@@ -1,0 +1,62 @@
+# Tractor Crab: `make run` shows what crab does, `make test` is the whole suite
+# (the same command CI runs). Both first install what is missing on
+# Debian/Ubuntu: OpenCV and the clang the opencv crate binds with.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+CARGO ?= cargo
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+CRAB := target/release/crab
+
+.PHONY: all deps toolchain run test bench clean
+
+all: test
+
+# System packages, only when OpenCV's pkg-config entry or a C++ compiler is missing.
+deps:
+	@if ! pkg-config --exists opencv4 2>/dev/null || ! command -v c++ >/dev/null; then \
+		echo "==> installing libopencv-dev clang libclang-dev (needed by the opencv crate)"; \
+		$(SUDO) apt-get update; \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y \
+			libopencv-dev clang libclang-dev pkg-config g++; \
+	fi
+
+# rustfmt and clippy, when the toolchain came without them.
+toolchain:
+	@if ! $(CARGO) fmt --version >/dev/null 2>&1 || ! $(CARGO) clippy --version >/dev/null 2>&1; then \
+		rustup component add rustfmt clippy; \
+	fi
+
+# Until the simulator exists, the most complete thing crab does is the radio
+# codec: encode a planner-sized packet, decode it back, reject a corrupted copy,
+# and check a match configuration.
+run: deps
+	$(CARGO) build --release
+	@echo "==> crab packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'"
+	@line=$$($(CRAB) packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'); \
+	echo "$$line"; \
+	echo "==> crab packet decode $$line"; \
+	$(CRAB) packet decode "$$line"; \
+	echo "==> crab packet decode --json $$line"; \
+	$(CRAB) packet decode --json "$$line"; \
+	bad="$${line:0:5}X$${line:6}"; \
+	echo "==> crab packet decode $$bad   (one character corrupted)"; \
+	$(CRAB) packet decode "$$bad" || echo "(exit status $$?: rejected, as it should be)"
+	@echo "==> crab --color blue --goal left --pitch 0"
+	@$(CRAB) --color blue --goal left --pitch 0
+
+test: deps toolchain
+	$(CARGO) fmt --check
+	$(CARGO) clippy --all-targets -- -D warnings
+	@mkdir -p target
+	$(CARGO) test --doc 2>&1 | tee target/test-doc.log
+	$(CARGO) test --all-targets 2>&1 | tee target/test-all.log
+	@awk '/^test result:/ { p += $$4; f += $$6 } END { printf "tests: %d passed, %d failed\n", p, f }' \
+		target/test-doc.log target/test-all.log
+
+# Criterion benchmarks (figures go in closing notes, never in tests).
+bench: deps
+	$(CARGO) bench --bench protocol
+
+clean:
+	$(CARGO) clean
