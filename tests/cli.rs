@@ -22,6 +22,11 @@ fn crab_stdin(args: &[&str], input: &[u8]) -> Output {
     child.wait_with_output().unwrap()
 }
 
+/// `crab packet encode --to 1 --from c` followed by `rest`.
+fn encode_1c(rest: &[&str]) -> Output {
+    crab(&[&["packet", "encode", "--to", "1", "--from", "c"], rest].concat())
+}
+
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
@@ -32,21 +37,11 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn encode_prints_the_line_and_a_newline() {
-    let o = crab(&[
-        "packet",
-        "encode",
-        "--to",
-        "1",
-        "--from",
-        "c",
-        "GRABBER_OPEN",
-    ]);
+    let o = encode_1c(&["GRABBER_OPEN"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stdout(&o), "1cBg08\n");
     // Unquoted words, a negative argument and degrees.
-    let o = crab(&[
-        "packet", "encode", "--to", "1", "--from", "c", "SPIN", "-90deg;", "KICK", "100",
-    ]);
+    let o = encode_1c(&["SPIN", "-90deg;", "KICK", "100"]);
     assert_eq!(stdout(&o), "1cA+jqBGQAHO\n", "{}", stderr(&o));
     let o = crab(&[
         "packet", "encode", "--to", "2", "--from", "c", "--hex", "02 38 ff",
@@ -60,37 +55,24 @@ fn encode_prints_the_line_and_a_newline() {
 
 #[test]
 fn encode_errors_exit_2_and_print_nothing() {
-    for args in [
-        &["packet", "encode", "--to", "1", "--from", "c", "STRAT 5"][..],
-        &["packet", "encode", "--to", "1", "--from", "c"],
-        &[
-            "packet", "encode", "--to", "1", "--from", "c", "--hex", "06", "WAIT 1",
-        ],
-        &[
-            "packet", "encode", "--to", "x", "--from", "c", "--hex", "06",
-        ],
-        &[
-            "packet", "encode", "--to", "1", "--from", "d", "--hex", "06",
-        ],
-        &["packet", "encode", "--to", "1", "--from", "c", "--hex", "0"],
-        &[
-            "packet", "encode", "--to", "1", "--from", "c", "--text", "hi",
-        ],
+    for (to, from, rest) in [
+        ("1", "c", &["STRAT 5"][..]),
+        ("1", "c", &[]),
+        ("1", "c", &["--hex", "06", "WAIT 1"]),
+        ("x", "c", &["--hex", "06"]),
+        ("1", "d", &["--hex", "06"]),
+        ("1", "c", &["--hex", "0"]),
+        ("1", "c", &["--hex", ""]),
+        ("1", "c", &["--text", "hi"]),
+        ("c", "1", &["WAIT 1"]),
     ] {
-        let o = crab(args);
+        let args = [&["packet", "encode", "--to", to, "--from", from], rest].concat();
+        let o = crab(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(o.stdout.is_empty(), "{args:?}");
         assert!(!stderr(&o).is_empty(), "{args:?}");
     }
-    let o = crab(&[
-        "packet",
-        "encode",
-        "--to",
-        "1",
-        "--from",
-        "c",
-        "WAIT 1; STRAT 5",
-    ]);
+    let o = encode_1c(&["WAIT 1; STRAT 5"]);
     assert!(stderr(&o).contains("did you mean STRAIT"), "{}", stderr(&o));
 }
 
@@ -182,34 +164,29 @@ fn decode_reads_a_capture_from_stdin() {
 #[test]
 fn logging_levels_and_purple() {
     // An undecodable robot payload is encoded anyway, with a warning.
-    let args = [
-        "packet", "encode", "--to", "1", "--from", "c", "--hex", "ff",
-    ];
-    let o = crab(&args);
+    let o = encode_1c(&["--hex", "ff"]);
     assert_eq!(stdout(&o), "1c/wKs\n");
+    let err = stderr(&o);
     assert!(
-        stderr(&o).contains("WARN") && stderr(&o).contains("unknown opcode"),
-        "{}",
-        stderr(&o)
+        err.contains("WARN") && err.contains("unknown opcode"),
+        "{err}"
     );
-    assert!(!stderr(&o).contains("\x1b["));
-    let o = crab(&[&args[..], &["-z"]].concat());
+    assert!(!err.contains("\x1b["));
+    let err = stderr(&encode_1c(&["--hex", "ff", "-z"]));
     assert!(
-        stderr(&o).starts_with("\x1b[35m") && stderr(&o).contains("\x1b[0m"),
-        "{:?}",
-        stderr(&o)
+        err.starts_with("\x1b[35m") && err.contains("\x1b[0m"),
+        "{err:?}"
     );
-    let o = crab(&[&args[..], &["-l", "error"]].concat());
+    let o = encode_1c(&["--hex", "ff", "-l", "error"]);
     assert!(o.stderr.is_empty(), "{}", stderr(&o));
 }
 
 #[test]
-fn bad_flags_exit_2() {
+fn bad_flags_and_missing_files_exit_2() {
+    // Value checks are clap's (unit-tested in src/cli.rs); one shows the status.
+    // Files are checked before anything runs.
     for args in [
         &["-c", "green"][..],
-        &["--goal", "middle"],
-        &["--pitch", "7"],
-        &["-l", "loud"],
         &["--plan", "no_such_plan"],
         &["--pitch", "/no/such/pitch.ron"],
         &["-1", "/dev/no-such-tty"],
