@@ -7,11 +7,13 @@
 //! modules arrive one issue at a time:
 //!
 //! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);
+//! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4);
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`suggest`]: "did you mean" for misspelt names.
 
 pub mod cli;
+pub mod firmware;
 pub mod logging;
 pub mod protocol;
 pub mod suggest;

@@ -182,8 +182,8 @@ proptest! {
         let line = packet.encode();
         prop_assert_eq!(decode(line.as_bytes()), Ok(Message::Data(packet.clone())));
         // Through the line splitter too, as bytes arrive from a serial port.
-        let frames = LineSplitter::default().push_all(&packet.to_line());
-        prop_assert_eq!(frames, vec![Frame::Line(line.into_bytes())]);
+        let frames = LineSplitter::<256>::default().push_all(&packet.to_line());
+        prop_assert_eq!(frames, vec![Frame::Line(heapless::Vec::from_slice(line.as_bytes()).unwrap())]);
     }
 
     #[test]
@@ -226,7 +226,7 @@ proptest! {
         chunks in prop::collection::vec(prop::collection::vec(any::<u8>(), 0..300), 0..20),
         max in 1usize..100,
     ) {
-        let mut splitter = LineSplitter::new(max);
+        let mut splitter = LineSplitter::<100>::with_max(max);
         for chunk in &chunks {
             for frame in splitter.push_all(chunk) {
                 if let Frame::Line(line) = frame {
@@ -247,9 +247,10 @@ proptest! {
         let mut stream = garbage.clone();
         stream.push(b'\n');
         stream.extend(packet.to_line());
-        let frames = LineSplitter::new(60).push_all(&stream);
+        let frames = LineSplitter::<60>::default().push_all(&stream);
         let last = frames.last().cloned();
-        prop_assert_eq!(last, Some(Frame::Line(packet.encode().into_bytes())));
+        let expected = heapless::Vec::from_slice(packet.encode().as_bytes()).unwrap();
+        prop_assert_eq!(last, Some(Frame::Line(expected)));
     }
 
     #[test]

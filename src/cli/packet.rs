@@ -180,7 +180,7 @@ fn print_report(r: &LineReport, json: bool) -> Result<()> {
 
 /// Decode every line of a capture; exit 1 if any line was invalid.
 pub fn decode_stream(mut input: impl Read, json: bool) -> Result<ExitCode> {
-    let mut splitter = LineSplitter::default();
+    let mut splitter: LineSplitter = LineSplitter::default();
     let (mut number, mut bad) = (0usize, 0usize);
     let mut chunk = [0u8; 4096];
     loop {

@@ -302,6 +302,29 @@ fn address(byte: u8, offset: usize) -> Result<Address, ProtocolError> {
     Address::from_byte(byte).ok_or(ProtocolError::UnknownAddress { byte, offset })
 }
 
+/// The length of a packet line (without CR LF) carrying `payload_len` bytes.
+pub const fn encoded_len(payload_len: usize) -> usize {
+    4 + (payload_len * 4).div_ceil(3)
+}
+
+/// Write the packet line (without CR LF) into `out` without allocating,
+/// returning its length, or `None` when `out` is too short.
+pub fn encode_into(
+    target: Address,
+    source: Address,
+    payload: &[u8],
+    out: &mut [u8],
+) -> Option<usize> {
+    let len = encoded_len(payload.len());
+    let line = out.get_mut(..len)?;
+    line[0] = target.as_byte();
+    line[1] = source.as_byte();
+    let n = BASE64.encode_slice(payload, &mut line[2..]).ok()?;
+    let sum = Checksum::of(&line[..2 + n]);
+    line[2 + n..2 + n + 2].copy_from_slice(&sum.0);
+    Some(len)
+}
+
 /// A data packet with its payload decoded.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Packet {
@@ -330,13 +353,11 @@ impl Packet {
 
     /// The packet line without CR LF.
     pub fn encode(&self) -> String {
-        let mut line = String::with_capacity(4 + self.payload.len().div_ceil(3) * 4);
-        line.push(self.target.as_byte() as char);
-        line.push(self.source.as_byte() as char);
-        BASE64.encode_string(&self.payload, &mut line);
-        let sum = Checksum::of(line.as_bytes());
-        line.push_str(sum.as_str());
-        line
+        let mut line = vec![0; encoded_len(self.payload.len())];
+        let n = encode_into(self.target, self.source, &self.payload, &mut line).unwrap_or(0);
+        line.truncate(n);
+        // Addresses, base64 and checksum characters are all ASCII.
+        String::from_utf8(line).unwrap_or_default()
     }
 
     /// The packet line with its CR LF, ready to write to the serial port.
@@ -383,20 +404,20 @@ pub struct Ack {
 }
 
 impl Ack {
+    /// The acknowledgement line with CR LF, without allocating.
+    pub fn line_bytes(&self) -> [u8; ACK_LEN + 2] {
+        let [a, b] = self.checksum.0;
+        [self.target.as_byte(), b'$', a, b, b'\r', b'\n']
+    }
+
     /// The acknowledgement line without CR LF.
     pub fn encode(&self) -> String {
-        let mut line = String::with_capacity(ACK_LEN);
-        line.push(self.target.as_byte() as char);
-        line.push('$');
-        line.push_str(self.checksum.as_str());
-        line
+        String::from_utf8_lossy(&self.line_bytes()[..ACK_LEN]).into_owned()
     }
 
     /// The acknowledgement line with its CR LF.
     pub fn to_line(&self) -> Vec<u8> {
-        let mut bytes = self.encode().into_bytes();
-        bytes.extend_from_slice(LINE_END);
-        bytes
+        self.line_bytes().to_vec()
     }
 }
 
@@ -543,6 +564,21 @@ mod tests {
                 offset: 6
             })
         ));
+    }
+
+    #[test]
+    fn encoded_len_matches_base64() {
+        for n in 0..100 {
+            let p = Packet::new(Address::Defender, Address::Computer, vec![0xA5; n]);
+            assert_eq!(p.encode().len(), encoded_len(n), "{n}");
+        }
+        let mut short = [0u8; 5];
+        assert_eq!(
+            encode_into(Address::Debug, Address::Defender, b"hi", &mut short),
+            None
+        );
+        let ack = Packet::new(Address::Defender, Address::Computer, [6]).ack();
+        assert_eq!(&ack.line_bytes(), b"c$08\r\n");
     }
 
     #[test]

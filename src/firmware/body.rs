@@ -1,0 +1,206 @@
+//! A simple kinematic robot body: wheel powers become motion and encoder counts.
+//!
+//! It is the minimal [`Hal`] behind `crab robot` and the firmware's tests;
+//! the simulator's rigid body comes later. Each wheel turns at a speed
+//! proportional to its power (times its strength, so one side can be made
+//! weaker), rolling along the robot's right axis. The front pair sits
+//! `lever_mm` ahead of the centre and the back pair as far behind, so the
+//! mean of the pairs moves the robot sideways and their difference spins it.
+//! Deterministic: no noise.
+
+use super::hal::{Hal, MAX_POWER, Wheel};
+
+/// A pose in the pitch frame: mm, and radians counter-clockwise from +x.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// x, mm.
+    pub x: f64,
+    /// y, mm.
+    pub y: f64,
+    /// The direction the robot faces.
+    pub heading: f64,
+}
+
+/// Figures of the body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyParams {
+    /// Encoder counts per second of a wheel at full power.
+    pub counts_per_s: f64,
+    /// Millimetres a wheel rolls per encoder count.
+    pub mm_per_count: f64,
+    /// Distance of each wheel pair from the centre along the forward axis, mm.
+    pub lever_mm: f64,
+    /// Each wheel's strength (1.0 = nominal), in [`Wheel`] order.
+    pub strength: [f64; 4],
+}
+
+impl Default for BodyParams {
+    /// Figures fitted to the Tractor Crab's odometry tables: 2.8 mm a wheel
+    /// count puts a 500 mm STRAIT within 1% of the distance table, and a
+    /// 100 mm lever every point of the rotation table from 45 to 270 degrees
+    /// within 3 degrees. About 340 mm/s at full power.
+    fn default() -> Self {
+        BodyParams {
+            counts_per_s: 120.0,
+            mm_per_count: 2.8,
+            lever_mm: 100.0,
+            strength: [1.0; 4],
+        }
+    }
+}
+
+/// The body, its clock and its actuators.
+#[derive(Debug, Clone)]
+pub struct KinematicBody {
+    /// Its figures.
+    pub params: BodyParams,
+    /// Where it is.
+    pub pose: Pose,
+    clock_us: u64,
+    counts: [f64; 4],
+    wheels: [i16; 4],
+    grabber: i16,
+    kicker: bool,
+}
+
+impl KinematicBody {
+    /// A body at `pose`, clock at zero, motors off.
+    pub fn new(params: BodyParams, pose: Pose) -> KinematicBody {
+        KinematicBody {
+            params,
+            pose,
+            clock_us: 0,
+            counts: [0.0; 4],
+            wheels: [0; 4],
+            grabber: 0,
+            kicker: false,
+        }
+    }
+
+    /// Move the clock on by `dt_us` microseconds, integrating the motion.
+    pub fn advance(&mut self, dt_us: u64) {
+        let dt = dt_us as f64 / 1e6;
+        let speed: [f64; 4] = core::array::from_fn(|i| {
+            f64::from(self.wheels[i]) / f64::from(MAX_POWER)
+                * self.params.counts_per_s
+                * self.params.strength[i]
+        });
+        for (count, v) in self.counts.iter_mut().zip(speed) {
+            *count += v * dt;
+        }
+        let pair = |front: bool| {
+            Wheel::ALL
+                .iter()
+                .filter(|w| w.is_front() == front)
+                .map(|&w| speed[w as usize])
+                .sum::<f64>()
+                / 2.0
+                * self.params.mm_per_count
+        };
+        let (front, back) = (pair(true), pair(false));
+        let sideways = (front + back) / 2.0;
+        // Front faster than back to the right turns the robot clockwise.
+        let omega = (back - front) / (2.0 * self.params.lever_mm);
+        // Integrate at the mid-point heading for accuracy over long steps.
+        let mid = self.pose.heading + omega * dt / 2.0;
+        self.pose.x += sideways * dt * mid.sin();
+        self.pose.y -= sideways * dt * mid.cos();
+        self.pose.heading = wrap(self.pose.heading + omega * dt);
+        self.clock_us += dt_us;
+    }
+
+    /// The wheel powers last set.
+    pub fn wheels(&self) -> [i16; 4] {
+        self.wheels
+    }
+
+    /// The grabber power last set.
+    pub fn grabber(&self) -> i16 {
+        self.grabber
+    }
+
+    /// Whether the kicker is on.
+    pub fn kicker(&self) -> bool {
+        self.kicker
+    }
+}
+
+/// Run `firmware` on `body` for `ms` milliseconds of body time, one main
+/// loop per millisecond, feeding it nothing.
+pub fn run_for(firmware: &mut super::Firmware, body: &mut KinematicBody, ms: u32) {
+    for _ in 0..ms {
+        body.advance(1000);
+        firmware.step(body);
+    }
+}
+
+/// An angle in (-pi, pi].
+pub fn wrap(angle: f64) -> f64 {
+    let a = angle.rem_euclid(std::f64::consts::TAU);
+    if a > std::f64::consts::PI {
+        a - std::f64::consts::TAU
+    } else {
+        a
+    }
+}
+
+impl Hal for KinematicBody {
+    fn now_ms(&self) -> u32 {
+        // Wraps like millis() does.
+        (self.clock_us / 1000) as u32
+    }
+
+    fn encoders(&self) -> [i32; 4] {
+        self.counts.map(|c| c.trunc() as i32)
+    }
+
+    fn set_wheels(&mut self, powers: [i16; 4]) {
+        self.wheels = powers.map(|p| p.clamp(-MAX_POWER, MAX_POWER));
+    }
+
+    fn set_grabber(&mut self, power: i16) {
+        self.grabber = power.clamp(-MAX_POWER, MAX_POWER);
+    }
+
+    fn set_kicker(&mut self, on: bool) {
+        self.kicker = on;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_power_moves_right_and_counts_up() {
+        let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
+        body.set_wheels([255; 4]);
+        body.advance(1_000_000);
+        assert_eq!(body.encoders(), [120; 4]);
+        // Facing +x, the robot's right is -y.
+        assert!((body.pose.y + 336.0).abs() < 1e-6, "{:?}", body.pose);
+        assert!(body.pose.x.abs() < 1e-9);
+        assert_eq!(body.now_ms(), 1000);
+    }
+
+    #[test]
+    fn front_pushing_right_spins_clockwise() {
+        let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
+        body.set_wheels([255, 255, -255, -255]);
+        body.advance(100_000);
+        assert!(body.pose.heading < 0.0);
+        // 12 counts a wheel: 12 * 2.8 mm / 100 mm radians.
+        assert!((body.pose.heading + 12.0 * 2.8 / 100.0).abs() < 1e-9);
+        assert!(body.pose.x.abs() < 1e-9 && body.pose.y.abs() < 1e-9);
+    }
+
+    #[test]
+    fn powers_are_clamped_and_wrap_is_half_open() {
+        let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
+        body.set_wheels([1000, -1000, 0, 0]);
+        assert_eq!(body.wheels(), [255, -255, 0, 0]);
+        assert!((wrap(std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap(-std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
+    }
+}
