@@ -1,7 +1,8 @@
 //! The radio protocol of the spec's section 3: packets, acks and the instruction ABI.
 //!
-//! - [`packet`]: addresses, base64, the even/odd XOR checksum, data packets
-//!   and acknowledgements, parsed without allocating;
+//! - [`checksum`]: the link's base64 and the even/odd XOR checksum;
+//! - [`packet`]: addresses, data packets and acknowledgements, parsed and
+//!   encoded without allocating;
 //! - [`lines`]: a bounded line splitter for a serial byte stream;
 //! - [`abi`]: the [`Instruction`] enum and its little-endian encoding;
 //! - [`text`]: the instruction syntax people type (`STRAIT -200; SPIN 90deg`);
@@ -23,6 +24,7 @@
 //! ```
 
 pub mod abi;
+pub mod checksum;
 pub mod lines;
 pub mod packet;
 pub mod report;
