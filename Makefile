@@ -28,8 +28,10 @@ toolchain:
 	fi
 
 # Until the simulator exists, the most complete thing crab does is the radio
-# codec: encode a planner-sized packet, decode it back, reject a corrupted copy,
-# and check a match configuration.
+# codec and the firmware model: encode a planner-sized packet, decode it back,
+# show what the robot compiles it to, reject a corrupted copy, send it to a
+# stand-in robot on a pseudo-terminal and show what the robot did, and check
+# a match configuration.
 run: deps
 	$(CARGO) build --release
 	@echo "==> crab packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'"
@@ -39,9 +41,17 @@ run: deps
 	$(CRAB) packet decode "$$line"; \
 	echo "==> crab packet decode --json $$line"; \
 	$(CRAB) packet decode --json "$$line"; \
+	echo "==> crab packet explain $$line   (what the robot's firmware runs)"; \
+	$(CRAB) packet explain "$$line"; \
 	bad="$${line:0:5}X$${line:6}"; \
 	echo "==> crab packet decode $$bad   (one character corrupted)"; \
-	$(CRAB) packet decode "$$bad" || echo "(exit status $$?: rejected, as it should be)"
+	$(CRAB) packet decode "$$bad" || echo "(exit status $$?: rejected, as it should be)"; \
+	echo "==> crab robot --pty, sent that packet through the pseudo-terminal it prints"; \
+	$(CRAB) robot --pty > target/robot.path 2> target/robot.log & pid=$$!; \
+	for _ in 1 2 3 4 5 6 7 8 9 10; do [ -s target/robot.path ] && break; sleep 0.2; done; \
+	printf '%s\r\n' "$$line" > "$$(head -n 1 target/robot.path)"; \
+	sleep 4; kill $$pid; wait $$pid 2>/dev/null || true; \
+	cat target/robot.log
 	@echo "==> crab --color blue --goal left --pitch 0"
 	@$(CRAB) --color blue --goal left --pitch 0
 

@@ -5,7 +5,9 @@
 //! clap's message); [`MatchConfig::resolve`] then checks what clap cannot
 //! (files that must exist) before anything runs, also exiting with status 2.
 
+mod explain;
 mod packet;
+mod robot;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -68,6 +70,8 @@ pub enum Command {
     /// Encode and decode radio packets, for debugging a link with a serial terminal.
     #[command(subcommand)]
     Packet(PacketCommand),
+    /// Run the robot's firmware model on a serial port, against a kinematic body.
+    Robot(robot::RobotArgs),
 }
 
 /// A log level of the spec's `-l` list.
@@ -283,13 +287,15 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     crate::logging::init(&levels, cli.visible);
     match &cli.command {
         Some(Command::Packet(cmd)) => packet::run(cmd),
+        Some(Command::Robot(args)) => robot::run(args),
         None => {
             let config = MatchConfig::resolve(&cli)?;
             tracing::info!("configuration checked");
             println!("{}", config.summary());
             println!(
                 "\nThe match loop (vision, world model, planner) is not built yet, so there is \
-                 no match to play; `crab packet --help` shows the radio tool that works today."
+                 no match to play; `crab packet --help` and `crab robot --help` show the radio \
+                 tools that work today."
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -226,3 +226,57 @@ fn a_checked_configuration_is_summarised() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("blue") && stdout(&o).contains("room 3.D03"));
 }
+
+#[test]
+fn explain_shows_low_level_commands() {
+    let o = crab(&["packet", "explain", "1cBgI4/wMYFQRkAAbY"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.starts_with("packet to 1 from c: 4 instructions\nGRABBER_OPEN\n"),
+        "{out}"
+    );
+    assert!(
+        out.contains("825802   GRABBER_OPEN 600     uninterruptible"),
+        "{out}"
+    );
+    assert!(
+        out.contains("7f       NOP                  interruptible"),
+        "{out}"
+    );
+    let o = crab(&["packet", "explain", "--hex", "07", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let commands: Vec<_> = v["instructions"][0]["commands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["command"].as_str().unwrap().to_string(),
+                c["uninterruptible"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(v["instructions"][0]["instruction"], "GRABBER_CLOSE");
+    assert_eq!(
+        commands,
+        [
+            ("GRABBER_CLOSE 400".to_string(), true),
+            ("GRABBER_OPEN 100".to_string(), true),
+            ("GRABBER_FORCE 600".to_string(), true),
+            ("GRABBER_CLOSE 200".to_string(), true),
+            ("NOP".to_string(), false),
+        ]
+    );
+    let o = crab(&["packet", "explain", "c$08"]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = crab(&[
+        "packet",
+        "explain",
+        "--hex",
+        "06",
+        "--profile",
+        "/no/such.ron",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

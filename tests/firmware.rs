@@ -94,7 +94,7 @@ fn the_ack_carries_the_packets_checksum_to_its_source() {
     assert_eq!(outputs(&mut fw), [format!("1${sum}\r\n")]);
     assert!(matches!(
         events(&mut fw)[0],
-        Event::Accepted { source: Address::Defender, checksum, instructions: 1 } if checksum == sum
+        Event::Accepted { source: Address::Defender, checksum, instructions: 1, .. } if checksum == sum
     ));
 }
 

@@ -21,6 +21,8 @@ pub enum PacketCommand {
     Encode(EncodeArgs),
     /// Say what a line is; exit 0 if it is a valid packet or ack, 1 if not.
     Decode(DecodeArgs),
+    /// Show a packet's instructions and the low-level commands the robot runs for them.
+    Explain(super::explain::ExplainArgs),
 }
 
 /// Arguments of `crab packet encode`.
@@ -90,13 +92,9 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
         PacketCommand::Decode(args) if args.line == "-" => {
             decode_stream(io::stdin().lock(), args.json)
         }
+        PacketCommand::Explain(args) => super::explain::run(args),
         PacketCommand::Decode(args) => {
-            let line = args.line.as_bytes();
-            let line = line
-                .strip_suffix(b"\n")
-                .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
-                .unwrap_or(line);
-            match report::describe(line) {
+            match report::describe(strip_terminator(args.line.as_bytes())) {
                 Ok(r) => {
                     print_report(&r, args.json)?;
                     Ok(ExitCode::SUCCESS)
@@ -108,6 +106,13 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
             }
         }
     }
+}
+
+/// A line given on the command line without its trailing CR LF or LF.
+pub fn strip_terminator(line: &[u8]) -> &[u8] {
+    line.strip_suffix(b"\n")
+        .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
+        .unwrap_or(line)
 }
 
 /// Build the packet line `encode` prints; warnings go to the log.

@@ -109,6 +109,11 @@ impl KinematicBody {
         self.clock_us += dt_us;
     }
 
+    /// The body's clock in microseconds.
+    pub fn clock_us(&self) -> u64 {
+        self.clock_us
+    }
+
     /// The wheel powers last set.
     pub fn wheels(&self) -> [i16; 4] {
         self.wheels

@@ -104,6 +104,8 @@ pub enum Event {
         checksum: Checksum,
         /// How many ABI instructions it carried (0 if they were invalid).
         instructions: usize,
+        /// The payload.
+        payload: heapless::Vec<u8, { packet::MAX_ROBOT_PAYLOAD }>,
     },
     /// A line was ignored.
     Ignored(Ignored),
@@ -311,6 +313,7 @@ impl Firmware {
             source,
             checksum,
             instructions: valid.unwrap_or(0),
+            payload: heapless::Vec::from_slice(payload).unwrap_or_default(),
         });
         self.execute(payload, now_ms);
     }
