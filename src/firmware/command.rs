@@ -70,20 +70,6 @@ impl Op {
         }
     }
 
-    /// The argument's two bytes, little-endian, if the command has one.
-    pub const fn argument_bytes(self) -> Option<[u8; 2]> {
-        match self {
-            Op::Wait(v)
-            | Op::Brake(v)
-            | Op::GrabberOpen(v)
-            | Op::GrabberClose(v)
-            | Op::GrabberForce(v)
-            | Op::Kick(v) => Some(v.to_le_bytes()),
-            Op::Strait(v) | Op::Spin(v) => Some(v.to_le_bytes()),
-            Op::Nop => None,
-        }
-    }
-
     /// The argument as a plain integer, if any.
     pub const fn argument(self) -> Option<i32> {
         match self {
@@ -95,6 +81,15 @@ impl Op {
             | Op::Kick(v) => Some(v as i32),
             Op::Strait(v) | Op::Spin(v) => Some(v as i32),
             Op::Nop => None,
+        }
+    }
+
+    /// The argument's two bytes, little-endian, if the command has one.
+    pub const fn argument_bytes(self) -> Option<[u8; 2]> {
+        match self.argument() {
+            // The argument is a u16 or an i16: its low 16 bits are its bytes.
+            Some(arg) => Some((arg as u16).to_le_bytes()),
+            None => None,
         }
     }
 }

@@ -92,15 +92,9 @@ impl Instruction {
         let len = self.encoded_len();
         let slot = out.get_mut(..len)?;
         slot[0] = self.opcode();
-        let arg = match self {
-            Instruction::Wait(v) | Instruction::Brake(v) | Instruction::Kick(v) => {
-                Some(v.to_le_bytes())
-            }
-            Instruction::Strait(v) | Instruction::Spin(v) => Some(v.to_le_bytes()),
-            Instruction::GrabberOpen | Instruction::GrabberClose => None,
-        };
-        if let Some(bytes) = arg {
-            slot[1..3].copy_from_slice(&bytes);
+        if let Some(arg) = self.argument() {
+            // The argument is a u16 or an i16: its low 16 bits are its bytes.
+            slot[1..3].copy_from_slice(&(arg as u16).to_le_bytes());
         }
         Some(len)
     }
