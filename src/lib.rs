@@ -8,11 +8,15 @@
 //!
 //! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);
 //! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4);
+//! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
+//! - [`app`]: the control stages and how the App is built;
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`suggest`]: "did you mean" for misspelt names.
 
+pub mod app;
 pub mod cli;
+pub mod comms;
 pub mod firmware;
 pub mod logging;
 pub mod protocol;

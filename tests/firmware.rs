@@ -150,9 +150,10 @@ fn invalid_instructions_are_acknowledged_reported_and_not_run() {
 #[test]
 fn messages_are_rate_limited() {
     let (mut fw, _) = robot();
-    let bad = Packet::new(Address::Defender, Address::Computer, [0xff]).to_line();
     let mut messages = 0;
     for t in 0..10 {
+        // Different bytes each time, so none is taken for a resend.
+        let bad = Packet::new(Address::Defender, Address::Computer, [0xff, t as u8]).to_line();
         fw.receive(&bad, t * 20); // every 20 ms; the interval is 100 ms
         messages += outputs(&mut fw)
             .iter()
@@ -345,4 +346,34 @@ fn spin_turns_about_as_far_as_asked() {
     run_for(&mut fw, &mut body, 3000);
     let turned = -body.pose.heading.to_degrees(); // clockwise is negative heading
     assert!((80.0..100.0).contains(&turned), "{turned}");
+}
+
+#[test]
+fn a_resend_is_acknowledged_but_not_run_twice() {
+    let (mut fw, mut body) = robot();
+    let p = packet_to(Address::Defender, "STRAIT 200");
+    fw.receive(&p.to_line(), 0);
+    run_for(&mut fw, &mut body, 300);
+    fw.receive(&p.to_line(), 300); // the ack was lost; the PC resends
+    run_for(&mut fw, &mut body, 2000);
+    let ack = format!("c${}\r\n", p.checksum());
+    assert_eq!(outputs(&mut fw), [ack.clone(), ack]);
+    assert_eq!(started(&events(&mut fw)), ["STRAIT 200", "BRAKE 200"]);
+    assert_eq!(fw.stats().repeats, 1);
+    // A deliberate repeat is marked with a trailing WAIT 0 and runs.
+    let marked = packet_to(Address::Defender, "STRAIT 200; WAIT 0");
+    fw.receive(&marked.to_line(), 2300);
+    run_for(&mut fw, &mut body, 10);
+    assert_eq!(started(&events(&mut fw))[0], "STRAIT 200");
+    // The same bytes after the repeat window are new instructions.
+    let (mut fw, mut body) = robot();
+    fw.receive(&p.to_line(), 0);
+    run_for(&mut fw, &mut body, 11_000);
+    fw.receive(&p.to_line(), 11_000);
+    run_for(&mut fw, &mut body, 10);
+    let runs = started(&events(&mut fw))
+        .iter()
+        .filter(|s| *s == "STRAIT 200")
+        .count();
+    assert_eq!(runs, 2);
 }

@@ -216,12 +216,19 @@ fn log_event(event: &Event, body: &KinematicBody) {
             source,
             checksum,
             payload,
+            repeat,
             ..
         } => {
-            let shown = abi::decode(payload)
-                .map(|seq| text::format(&seq))
-                .unwrap_or_else(|e| format!("invalid: {e}"));
-            tracing::info!("packet from {source} (checksum {checksum}): {shown}");
+            if *repeat {
+                tracing::info!(
+                    "repeat of packet {checksum} from {source}: acknowledged again, not run"
+                );
+            } else {
+                let shown = abi::decode(payload)
+                    .map(|seq| text::format(&seq))
+                    .unwrap_or_else(|e| format!("invalid: {e}"));
+                tracing::info!("run packet {checksum} from {source}: {shown}");
+            }
         }
         Event::Ignored(why) => tracing::debug!("ignored a line: {why:?}"),
         Event::Overflow { len } => tracing::warn!("discarded a {len}-byte line (buffer 60)"),

@@ -10,7 +10,10 @@
 //! (the profile is loaded once, on the PC, before the firmware starts).
 //!
 //! Packets for another target, acks, malformed lines and bad checksums are
-//! ignored, as the spec says. A packet that arrives intact but whose payload
+//! ignored, as the spec says. A packet byte-identical to the last one run,
+//! arriving within the profile's repeat window, is a resend after a lost
+//! ack: it is acknowledged again but not run again (the PC link marks
+//! deliberate repeats so they differ). A packet that arrives intact but whose payload
 //! is not valid instructions (or does not fit the command buffer) is
 //! acknowledged, because it did arrive, and not executed; an error message
 //! (`e`) says why. Over-long lines produce a debug message (`d`). Messages are
@@ -106,6 +109,9 @@ pub enum Event {
         instructions: usize,
         /// The payload.
         payload: heapless::Vec<u8, { packet::MAX_ROBOT_PAYLOAD }>,
+        /// A resend of the last packet run (same bytes, within the repeat
+        /// window): acknowledged again, not run again.
+        repeat: bool,
     },
     /// A line was ignored.
     Ignored(Ignored),
@@ -172,6 +178,8 @@ pub struct Stats {
     pub messages_dropped: u32,
     /// Lines dropped because nobody read the outbox in time.
     pub outbox_dropped: u32,
+    /// Resends of the last packet run, acknowledged but not run again.
+    pub repeats: u32,
 }
 
 /// The firmware of one robot.
@@ -189,6 +197,8 @@ pub struct Firmware {
     events: heapless::Deque<Event, EVENTS>,
     stats: Stats,
     last_message: Option<u32>,
+    /// The last packet run: its line and when it arrived.
+    last_run: Option<(heapless::Vec<u8, ROBOT_RX_BUFFER>, u32)>,
 }
 
 impl Firmware {
@@ -207,6 +217,7 @@ impl Firmware {
             events: heapless::Deque::new(),
             stats: Stats::default(),
             last_message: None,
+            last_run: None,
         }
     }
 
@@ -308,13 +319,22 @@ impl Firmware {
             }
             .line_bytes(),
         );
+        let repeat = matches!(&self.last_run, Some((last, at))
+            if last.as_slice() == line && now_ms.wrapping_sub(*at) < self.profile.repeat_window);
         let valid = abi::iter(payload).try_fold(0, |n, r| r.map(|_| n + 1));
         self.event(Event::Accepted {
             source,
             checksum,
             instructions: valid.unwrap_or(0),
             payload: heapless::Vec::from_slice(payload).unwrap_or_default(),
+            repeat,
         });
+        if repeat {
+            self.stats.repeats += 1;
+            return;
+        }
+        // The line fits: it came out of the 60-byte receive buffer.
+        self.last_run = heapless::Vec::from_slice(line).ok().map(|l| (l, now_ms));
         self.execute(payload, now_ms);
     }
 

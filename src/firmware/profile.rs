@@ -117,6 +117,9 @@ pub struct RobotProfile {
     pub move_timeout: u32,
     /// Minimum milliseconds between two debug or error messages.
     pub message_interval: u32,
+    /// Milliseconds within which a packet identical to the last one run is
+    /// taken for a resend: acknowledged, not run again.
+    pub repeat_window: u32,
 }
 
 impl Default for RobotProfile {

@@ -1,0 +1,214 @@
+//! Serial I/O for one RF stick: a reader thread that splits lines, a writer thread.
+//!
+//! The reader splits what arrives into lines and passes them on; the writer
+//! writes each line it is handed at once. When the device fails (unplugged,
+//! or its pseudo-terminal closed) the failure is reported once, lines handed
+//! to the writer meanwhile are dropped (the link resends the newest packet),
+//! and the reader reopens the path every 500 ms, reporting when it is back.
+
+use std::io::{ErrorKind, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
+use serialport::SerialPort;
+
+use super::{CommsError, Endpoint, Inbound};
+use crate::protocol::{Frame, LineSplitter};
+
+/// The radio's speed: 115200 baud, 8N1.
+pub const BAUD: u32 = 115_200;
+
+/// How often a failed device is looked for again.
+pub const REOPEN_EVERY: Duration = Duration::from_millis(500);
+
+/// How long a read waits for bytes before checking for a stop.
+const READ_TIMEOUT: Duration = Duration::from_millis(2);
+
+type Shared = Arc<Mutex<Option<Box<dyn SerialPort>>>>;
+
+/// An open RF stick with its two threads; closing it stops them.
+pub struct SerialLine {
+    path: PathBuf,
+    out: Sender<Vec<u8>>,
+    inbound: Receiver<Inbound>,
+    stop: Arc<AtomicBool>,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for SerialLine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SerialLine")
+            .field("path", &self.path)
+            .finish()
+    }
+}
+
+fn open_port(path: &Path) -> serialport::Result<Box<dyn SerialPort>> {
+    serialport::new(path.to_string_lossy(), BAUD)
+        .data_bits(serialport::DataBits::Eight)
+        .parity(serialport::Parity::None)
+        .stop_bits(serialport::StopBits::One)
+        .flow_control(serialport::FlowControl::None)
+        .timeout(READ_TIMEOUT)
+        .open()
+}
+
+impl SerialLine {
+    /// Open `path` now (an error if it cannot be opened) and start the threads.
+    pub fn open(path: &Path) -> Result<SerialLine, CommsError> {
+        let port = open_port(path).map_err(|e| CommsError::Open {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let writer_port = port.try_clone().map_err(|e| CommsError::Open {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let shared: Shared = Arc::new(Mutex::new(Some(writer_port)));
+        let (out_tx, out_rx) = crossbeam_channel::unbounded::<Vec<u8>>();
+        let (in_tx, in_rx) = crossbeam_channel::unbounded::<Inbound>();
+        let stop = Arc::new(AtomicBool::new(false));
+        let spawn_error = |e: std::io::Error| CommsError::Open {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        };
+        let reader = {
+            let (shared, in_tx, stop, owned) = (
+                shared.clone(),
+                in_tx.clone(),
+                stop.clone(),
+                path.to_path_buf(),
+            );
+            std::thread::Builder::new()
+                .name(format!("serial-read {}", path.display()))
+                .spawn(move || read_loop(port, &owned, &shared, &in_tx, &stop))
+                .map_err(spawn_error)?
+        };
+        let writer = {
+            let (shared, stop) = (shared.clone(), stop.clone());
+            std::thread::Builder::new()
+                .name(format!("serial-write {}", path.display()))
+                .spawn(move || write_loop(&out_rx, &shared, &in_tx, &stop))
+                .map_err(spawn_error)?
+        };
+        Ok(SerialLine {
+            path: path.to_path_buf(),
+            out: out_tx,
+            inbound: in_rx,
+            stop,
+            threads: vec![reader, writer],
+        })
+    }
+
+    /// The device's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Endpoint for SerialLine {
+    fn write(&mut self, line: Vec<u8>) {
+        // The writer only goes away when the line is dropped.
+        let _ = self.out.send(line);
+    }
+
+    fn read(&mut self) -> Option<Inbound> {
+        self.inbound.try_recv().ok()
+    }
+}
+
+impl Drop for SerialLine {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+fn read_loop(
+    first: Box<dyn SerialPort>,
+    path: &Path,
+    shared: &Shared,
+    tx: &Sender<Inbound>,
+    stop: &AtomicBool,
+) {
+    let mut port = Some(first);
+    let mut splitter: LineSplitter = LineSplitter::default();
+    let mut buf = [0u8; 512];
+    let mut last_attempt = Instant::now();
+    while !stop.load(Ordering::Relaxed) {
+        if port.is_some()
+            && shared
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .is_none()
+        {
+            // The writer found the device gone: reopen from scratch.
+            port = None;
+            last_attempt = Instant::now();
+        }
+        let Some(p) = port.as_mut() else {
+            if last_attempt.elapsed() >= REOPEN_EVERY {
+                last_attempt = Instant::now();
+                if let Ok(p) = open_port(path)
+                    && let Ok(w) = p.try_clone()
+                {
+                    *shared.lock().unwrap_or_else(PoisonError::into_inner) = Some(w);
+                    splitter.reset();
+                    port = Some(p);
+                    let _ = tx.send(Inbound::Back);
+                    continue;
+                }
+            }
+            std::thread::sleep(READ_TIMEOUT);
+            continue;
+        };
+        match p.read(&mut buf) {
+            Ok(n) => {
+                for frame in splitter.push_all(&buf[..n]) {
+                    let _ = tx.send(match frame {
+                        Frame::Line(line) => Inbound::Line(line.to_vec()),
+                        Frame::Overflow { len } => Inbound::Overflow(len),
+                    });
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                ) => {}
+            Err(e) => {
+                let taken = shared.lock().unwrap_or_else(PoisonError::into_inner).take();
+                // Only report when the writer has not already done so.
+                if taken.is_some() {
+                    let _ = tx.send(Inbound::Lost(e.to_string()));
+                }
+                port = None;
+                last_attempt = Instant::now();
+            }
+        }
+    }
+}
+
+fn write_loop(rx: &Receiver<Vec<u8>>, shared: &Shared, tx: &Sender<Inbound>, stop: &AtomicBool) {
+    while !stop.load(Ordering::Relaxed) {
+        let line = match rx.recv_timeout(Duration::from_millis(50)) {
+            Ok(line) => line,
+            Err(RecvTimeoutError::Timeout) => continue,
+            Err(RecvTimeoutError::Disconnected) => return,
+        };
+        let mut guard = shared.lock().unwrap_or_else(PoisonError::into_inner);
+        // No port: the line is dropped; the link resends when it is back.
+        if let Some(port) = guard.as_mut()
+            && let Err(e) = port.write_all(&line).and_then(|()| port.flush())
+        {
+            *guard = None;
+            let _ = tx.send(Inbound::Lost(e.to_string()));
+        }
+    }
+}
