@@ -7,7 +7,9 @@
 
 mod explain;
 mod packet;
+mod radio;
 mod robot;
+mod setup;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -72,6 +74,13 @@ pub enum Command {
     Packet(PacketCommand),
     /// Run the robot's firmware model on a serial port, against a kinematic body.
     Robot(robot::RobotArgs),
+    /// Send one packet to a robot and wait for its acknowledgement.
+    Send(radio::SendArgs),
+    /// Type instructions to a robot interactively.
+    Shell(radio::ShellArgs),
+    /// Configure a USB RF stick.
+    #[command(subcommand)]
+    Radio(setup::RadioCommand),
 }
 
 /// A log level of the spec's `-l` list.
@@ -288,6 +297,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     match &cli.command {
         Some(Command::Packet(cmd)) => packet::run(cmd),
         Some(Command::Robot(args)) => robot::run(args),
+        Some(Command::Send(args)) => radio::send(args),
+        Some(Command::Shell(args)) => radio::shell(args),
+        Some(Command::Radio(cmd)) => setup::run(cmd),
         None => {
             let config = MatchConfig::resolve(&cli)?;
             tracing::info!("configuration checked");

@@ -161,7 +161,7 @@ pub fn encode(args: &EncodeArgs) -> Result<String> {
 }
 
 /// A syntax error shown under the text it is about.
-fn caret(source: &str, e: crate::protocol::ProtocolError) -> anyhow::Error {
+pub fn caret(source: &str, e: crate::protocol::ProtocolError) -> anyhow::Error {
     let column = match &e {
         crate::protocol::ProtocolError::Syntax { column, .. } => *column,
         _ => 1,

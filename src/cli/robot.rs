@@ -38,20 +38,11 @@ pub struct RobotArgs {
     #[arg(long, value_name = "PATH")]
     pub device: Option<PathBuf>,
     /// The robot's address: 1 (defender) or 2 (attacker).
-    #[arg(long, default_value = "1", value_parser = parse_robot)]
+    #[arg(long, default_value = "1", value_parser = super::radio::parse_robot)]
     pub id: Address,
     /// The robot profile [default: the built-in Tractor Crab].
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
-}
-
-fn parse_robot(text: &str) -> Result<Address, String> {
-    match super::packet::parse_address(text) {
-        Ok(a) if a.is_robot() => Ok(a),
-        _ => Err(format!(
-            "`{text}` is no robot: use 1 (defender) or 2 (attacker)"
-        )),
-    }
 }
 
 /// The serial line, and for a pty the far end kept open so the pair lives.
