@@ -66,7 +66,7 @@ test: deps toolchain
 
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
-	$(CARGO) bench --bench protocol
+	$(CARGO) bench --bench protocol --bench radio
 
 clean:
 	$(CARGO) clean

@@ -286,6 +286,22 @@ impl MatchConfig {
     }
 }
 
+/// Open the RF stick of each robot given: `-1` speaks to target 1, `-2` to
+/// target 2, each on its own stick; either may be absent.
+pub fn open_radios(config: &MatchConfig) -> Result<crate::comms::Radios> {
+    let mut radios = crate::comms::Radios::default();
+    for (robot, device) in [
+        (crate::protocol::Address::Defender, &config.defender),
+        (crate::protocol::Address::Attacker, &config.attacker),
+    ] {
+        if let Some(device) = device {
+            let radio = radio::open_radio(device, robot, crate::comms::LinkConfig::default())?;
+            radios.0.insert(robot, radio);
+        }
+    }
+    Ok(radios)
+}
+
 /// Run what the command line asks for; `Err` means exit status 2.
 pub fn run(cli: Cli) -> Result<ExitCode> {
     let levels: Vec<_> = if cli.logging.is_empty() {
@@ -302,8 +318,20 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Radio(cmd)) => setup::run(cmd),
         None => {
             let config = MatchConfig::resolve(&cli)?;
+            let radios = open_radios(&config)?;
             tracing::info!("configuration checked");
             println!("{}", config.summary());
+            for (robot, radio) in &radios.0 {
+                let state = if radio.connected() {
+                    "open"
+                } else {
+                    "not answering"
+                };
+                println!(
+                    "{} radio:     {state}, speaking to target {robot}",
+                    robot.name()
+                );
+            }
             println!(
                 "\nThe match loop (vision, world model, planner) is not built yet, so there is \
                  no match to play; `crab packet --help` and `crab robot --help` show the radio \
