@@ -11,7 +11,7 @@ use tractor_crab::comms::{
     ChannelEndpoint, CommsPlugin, Link, LinkConfig, LinkStats, Radio, RadioEvent, Radios,
     SendInstructions, SerialLine,
 };
-use tractor_crab::firmware::{Event, Firmware, RobotProfile};
+use tractor_crab::firmware::{Firmware, RobotProfile};
 use tractor_crab::protocol::{Address, Instruction, Packet};
 
 /// A simulated robot on the far end of a channel.
@@ -32,14 +32,7 @@ impl Robot {
 
     fn runs(&mut self) -> Vec<Vec<u8>> {
         std::iter::from_fn(|| self.fw.next_event())
-            .filter_map(|e| match e {
-                Event::Accepted {
-                    payload,
-                    repeat: false,
-                    ..
-                } => Some(payload.to_vec()),
-                _ => None,
-            })
+            .filter_map(|e| e.ran().map(<[u8]>::to_vec))
             .collect()
     }
 }

@@ -8,7 +8,7 @@ use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
 use tractor_crab::comms::{Link, LinkConfig, Radio, RadioEvent, SerialLine};
-use tractor_crab::firmware::{Event, Firmware, RobotProfile};
+use tractor_crab::firmware::{Firmware, RobotProfile};
 use tractor_crab::protocol::{Address, Instruction};
 
 /// Serve a firmware on the master end of a pty until `until` says stop.
@@ -93,14 +93,7 @@ fn a_device_that_vanishes_and_comes_back_is_reopened_and_delivers() {
     assert_eq!(lost, 1, "reported once: {events:?}");
     assert!(events.contains(&RadioEvent::Back));
     let runs: Vec<_> = std::iter::from_fn(|| fw.next_event())
-        .filter_map(|e| match e {
-            Event::Accepted {
-                payload,
-                repeat: false,
-                ..
-            } => Some(payload.to_vec()),
-            _ => None,
-        })
+        .filter_map(|e| e.ran().map(<[u8]>::to_vec))
         .collect();
     assert_eq!(runs, vec![vec![0, 1, 0], vec![0, 2, 0]]);
     let _ = std::fs::remove_dir_all(&dir);

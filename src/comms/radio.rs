@@ -273,14 +273,7 @@ mod tests {
                 radio.transmit(ms(t));
                 serve(&robot, &mut fw, t as u32);
                 while let Some(e) = fw.next_event() {
-                    if let crate::firmware::Event::Accepted {
-                        payload,
-                        repeat: false,
-                        ..
-                    } = e
-                    {
-                        run.push(payload.to_vec());
-                    }
+                    run.extend(e.ran().map(<[u8]>::to_vec));
                 }
                 delivered += radio
                     .ingest(ms(t))

@@ -161,6 +161,20 @@ pub enum Event {
     },
 }
 
+impl Event {
+    /// The payload of a packet that was accepted to run (not a resend).
+    pub fn ran(&self) -> Option<&[u8]> {
+        match self {
+            Event::Accepted {
+                payload,
+                repeat: false,
+                ..
+            } => Some(payload),
+            _ => None,
+        }
+    }
+}
+
 /// Counters since start-up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Stats {
