@@ -92,3 +92,62 @@ fn crab_robot_refuses_a_missing_device_and_a_bad_profile() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Starts `crab robot` with `args`, its standard error going to `log`.
+fn spawn_robot(args: &[&str], log: &std::path::Path) -> Robot {
+    Robot(
+        Command::new(env!("CARGO_BIN_EXE_crab"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(std::fs::File::create(log).unwrap())
+            .spawn()
+            .expect("crab robot starts"),
+    )
+}
+
+fn first_line(robot: &mut Robot) -> String {
+    let mut line = String::new();
+    BufReader::new(robot.0.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    line.trim().to_string()
+}
+
+fn wait_for(log: &std::path::Path, text: &str) -> String {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let got = std::fs::read_to_string(log).unwrap_or_default();
+        if got.contains(text) {
+            return got;
+        }
+        assert!(Instant::now() < deadline, "no {text:?} in:\n{got}");
+        std::thread::yield_now();
+    }
+}
+
+#[test]
+fn crab_robot_reopens_a_device_that_vanishes() {
+    // The devices come from other crab robots' pseudo-terminals, so that no
+    // pty fd of this process leaks into the robot under test.
+    let dir = std::env::temp_dir().join(format!("crab-robot-vanish-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stick = dir.join("stick");
+    let mut first = spawn_robot(&["robot", "--pty", "--id", "2"], &dir.join("first.log"));
+    let _ = std::fs::remove_file(&stick);
+    std::os::unix::fs::symlink(first_line(&mut first), &stick).unwrap();
+    let log = dir.join("robot.log");
+    let stick_arg = stick.to_string_lossy().to_string();
+    let _robot = spawn_robot(&["robot", "--device", &stick_arg], &log);
+    wait_for(&log, "running the Tractor Crab profile");
+    // Unplugged: the pty behind the path closes and the path goes.
+    drop(first);
+    std::fs::remove_file(&stick).unwrap();
+    wait_for(&log, "failed");
+    // Plugged back in behind the same path.
+    let mut second = spawn_robot(&["robot", "--pty", "--id", "2"], &dir.join("second.log"));
+    std::os::unix::fs::symlink(first_line(&mut second), &stick).unwrap();
+    let got = wait_for(&log, "is back");
+    assert_eq!(got.matches("failed").count(), 1, "reported once:\n{got}");
+    drop(second);
+    let _ = std::fs::remove_dir_all(&dir);
+}
