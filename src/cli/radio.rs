@@ -102,7 +102,7 @@ pub fn send(args: &SendArgs) -> Result<ExitCode> {
                     println!("{}", delivered_line(&d));
                     return Ok(ExitCode::SUCCESS);
                 }
-                other => report(args.robot, &other),
+                other => println!("{}", describe(args.robot, &other)),
             }
         }
         if radio.link().pending().is_none() || now >= timeout {
@@ -133,14 +133,15 @@ fn delivered_line(d: &Delivered) -> String {
     )
 }
 
-fn report(robot: Address, event: &RadioEvent) {
+/// One line for a person about something that happened on the radio.
+fn describe(robot: Address, event: &RadioEvent) -> String {
     match event {
-        RadioEvent::Delivered(d) => println!("{}", delivered_line(d)),
-        RadioEvent::Debug(t) => println!("{} says: {t}", robot.name()),
-        RadioEvent::Error(t) => println!("{} reports an error: {t}", robot.name()),
-        RadioEvent::Corrupted(l) => println!("(corrupted line: {:?})", String::from_utf8_lossy(l)),
-        RadioEvent::Lost(why) => println!("the RF stick is gone ({why}); retrying every 500 ms"),
-        RadioEvent::Back => println!("the RF stick is back; resending the newest packet"),
+        RadioEvent::Delivered(d) => delivered_line(d),
+        RadioEvent::Debug(t) => format!("{} says: {t}", robot.name()),
+        RadioEvent::Error(t) => format!("{} reports an error: {t}", robot.name()),
+        RadioEvent::Corrupted(l) => format!("(corrupted line: {:?})", String::from_utf8_lossy(l)),
+        RadioEvent::Lost(why) => format!("the RF stick is gone ({why}); retrying every 500 ms"),
+        RadioEvent::Back => "the RF stick is back; resending the newest packet".to_string(),
     }
 }
 
@@ -188,9 +189,24 @@ pub fn shell(args: &ShellArgs) -> Result<ExitCode> {
     let radio = open_radio(&args.device, args.robot, LinkConfig::default())?;
     let robot = args.robot;
     let (tx, rx) = crossbeam_channel::unbounded::<ShellCommand>();
-    let worker = std::thread::spawn(move || radio_loop(radio, robot, &rx));
     let interactive = std::io::stdin().is_terminal();
     let mut editor = rustyline::DefaultEditor::new().context("starting the line editor")?;
+    // While a line is being typed, messages go above it, not through it.
+    let mut printer = if interactive {
+        editor.create_external_printer().ok()
+    } else {
+        None
+    };
+    let out = move |text: String| match printer.as_mut() {
+        Some(p) => {
+            let _ = rustyline::ExternalPrinter::print(p, text + "\n");
+        }
+        None => {
+            println!("{text}");
+            let _ = std::io::stdout().flush();
+        }
+    };
+    let worker = std::thread::spawn(move || radio_loop(radio, robot, &rx, out));
     let history = std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".crab_history"));
     if let Some(h) = &history {
         let _ = editor.load_history(h);
@@ -232,17 +248,25 @@ pub fn shell(args: &ShellArgs) -> Result<ExitCode> {
 /// How long the shell waits for an outstanding ack after the last line.
 const DRAIN: Duration = Duration::from_secs(2);
 
-fn radio_loop(mut radio: Radio, robot: Address, rx: &crossbeam_channel::Receiver<ShellCommand>) {
+fn radio_loop(
+    mut radio: Radio,
+    robot: Address,
+    rx: &crossbeam_channel::Receiver<ShellCommand>,
+    mut out: impl FnMut(String),
+) {
     let start = Instant::now();
     let mut closed_at: Option<Instant> = None;
     loop {
         let now = start.elapsed();
         match rx.try_recv() {
             Ok(ShellCommand::Send(instructions)) => match radio.send(&instructions, now) {
-                Ok(sum) => println!("sent {} (packet {sum})", text::format(&instructions)),
-                Err(e) => println!("not sent: {e}"),
+                Ok(sum) => out(format!(
+                    "sent {} (packet {sum})",
+                    text::format(&instructions)
+                )),
+                Err(e) => out(format!("not sent: {e}")),
             },
-            Ok(ShellCommand::Stats) => print_stats(&radio),
+            Ok(ShellCommand::Stats) => out(stats_line(&radio)),
             Ok(_) => {}
             Err(crossbeam_channel::TryRecvError::Disconnected) => {
                 let since = *closed_at.get_or_insert_with(Instant::now);
@@ -254,21 +278,20 @@ fn radio_loop(mut radio: Radio, robot: Address, rx: &crossbeam_channel::Receiver
         }
         radio.transmit(now);
         for event in radio.ingest(now) {
-            report(robot, &event);
+            out(describe(robot, &event));
         }
-        let _ = std::io::stdout().flush();
         std::thread::sleep(Duration::from_millis(1));
     }
 }
 
-fn print_stats(radio: &Radio) {
+fn stats_line(radio: &Radio) -> String {
     let s = radio.link().stats();
     let ms = |d: Option<Duration>| {
         d.map_or("-".to_string(), |d| {
             format!("{:.1} ms", d.as_secs_f64() * 1e3)
         })
     };
-    println!(
+    format!(
         "sent {}, resent {}, acknowledged {}, superseded {}, expired {}, corrupted lines {}; \
          round trip mean {} p99 {}; last debug {:?}, last error {:?}",
         s.sent,
@@ -281,7 +304,7 @@ fn print_stats(radio: &Radio) {
         ms(s.rtt.p99()),
         s.last_debug.as_deref().unwrap_or("-"),
         s.last_error.as_deref().unwrap_or("-"),
-    );
+    )
 }
 
 #[cfg(test)]
