@@ -109,25 +109,7 @@ impl LogLevel {
     }
 }
 
-/// A team's colour (the centre dot of its robots' plates).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TeamColor {
-    /// Blue (`b`).
-    #[value(alias = "b")]
-    Blue,
-    /// Yellow (`y`).
-    #[value(alias = "y")]
-    Yellow,
-}
-
-/// A side of the pitch as the camera sees it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Side {
-    /// The left of the camera image (-x).
-    Left,
-    /// The right of the camera image (+x).
-    Right,
-}
+pub use crate::world::{Side, TeamColor};
 
 /// A plan as given on the command line.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -10,6 +10,7 @@
 //! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4);
 //! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
 //! - [`app`]: the control stages and how the App is built;
+//! - [`world`]: entities, smoothing, frames and game state;
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`suggest`]: "did you mean" for misspelt names.
@@ -21,3 +22,4 @@ pub mod firmware;
 pub mod logging;
 pub mod protocol;
 pub mod suggest;
+pub mod world;

@@ -6,6 +6,7 @@
 //! `visible` each line is wrapped in the ANSI colour purple (magenta).
 
 use std::io::{self, Write};
+use std::sync::atomic::{AtomicU8, Ordering};
 
 use tracing::{Level, Metadata};
 use tracing_subscriber::filter::filter_fn;
@@ -25,10 +26,34 @@ pub fn shows(levels: &[Level], level: &Level) -> bool {
     levels.contains(level)
 }
 
-/// Install the global subscriber. Calling it twice keeps the first one.
+/// The levels shown now, one bit each (see [`bit`]); the operator's `log`
+/// command changes them while a run goes on.
+static SHOWN: AtomicU8 = AtomicU8::new(0b1110);
+
+fn bit(level: &Level) -> u8 {
+    match *level {
+        Level::ERROR => 1 << 3,
+        Level::WARN => 1 << 2,
+        Level::INFO => 1 << 1,
+        Level::DEBUG => 1,
+        _ => 1 << 4,
+    }
+}
+
+/// Show exactly `levels` from now on.
+pub fn set_levels(levels: &[Level]) {
+    SHOWN.store(
+        levels.iter().map(bit).fold(0, |m, b| m | b),
+        Ordering::Relaxed,
+    );
+}
+
+/// Install the global subscriber showing `levels`. Calling it twice keeps
+/// the first subscriber (the levels still change).
 pub fn init(levels: &[Level], visible: bool) {
-    let levels = levels.to_vec();
-    let filter = filter_fn(move |meta: &Metadata<'_>| shows(&levels, meta.level()));
+    set_levels(levels);
+    let filter =
+        filter_fn(|meta: &Metadata<'_>| SHOWN.load(Ordering::Relaxed) & bit(meta.level()) != 0);
     let layer = tracing_subscriber::fmt::layer()
         .with_ansi(false)
         .with_target(false)

@@ -105,7 +105,7 @@ impl KinematicBody {
         let mid = self.pose.heading + omega * dt / 2.0;
         self.pose.x += sideways * dt * mid.sin();
         self.pose.y -= sideways * dt * mid.cos();
-        self.pose.heading = wrap(self.pose.heading + omega * dt);
+        self.pose.heading = crate::world::geometry::wrap_angle(self.pose.heading + omega * dt);
         self.clock_us += dt_us;
     }
 
@@ -136,16 +136,6 @@ pub fn run_for(firmware: &mut super::Firmware, body: &mut KinematicBody, ms: u32
     for _ in 0..ms {
         body.advance(1000);
         firmware.step(body);
-    }
-}
-
-/// An angle in (-pi, pi].
-pub fn wrap(angle: f64) -> f64 {
-    let a = angle.rem_euclid(std::f64::consts::TAU);
-    if a > std::f64::consts::PI {
-        a - std::f64::consts::TAU
-    } else {
-        a
     }
 }
 
@@ -200,12 +190,9 @@ mod tests {
     }
 
     #[test]
-    fn powers_are_clamped_and_wrap_is_half_open() {
+    fn powers_are_clamped() {
         let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
         body.set_wheels([1000, -1000, 0, 0]);
         assert_eq!(body.wheels(), [255, -255, 0, 0]);
-        assert!((wrap(std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap(-std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
     }
 }

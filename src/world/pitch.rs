@@ -1,0 +1,324 @@
+//! The pitch asset: geometry, calibration and colour ranges of one room, from RON.
+//!
+//! `assets/pitches/pitch0.ron` (room 3.D03) and `pitch1.ron` (room 3.D04)
+//! are built in; `--pitch PATH` loads another. Loading checks everything
+//! later stages rely on; syntax errors give `file:line:column`, bad values
+//! the field.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use bevy_ecs::prelude::Resource;
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use super::WorldError;
+use super::geometry::Homography;
+
+/// The built-in pitches' text, by number.
+pub const BUILT_IN: [(&str, &str); 2] = [
+    (
+        "pitch0.ron",
+        include_str!("../../assets/pitches/pitch0.ron"),
+    ),
+    (
+        "pitch1.ron",
+        include_str!("../../assets/pitches/pitch1.ron"),
+    ),
+];
+
+/// Image size in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageSize {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+}
+
+/// The camera above the pitch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    /// Height of the camera above the pitch, mm.
+    pub height: f64,
+    /// Height of the robots' top plates above the pitch, mm.
+    pub plate_height: f64,
+    /// Focal length in x, px.
+    pub fx: f64,
+    /// Focal length in y, px.
+    pub fy: f64,
+    /// Principal point x, px.
+    pub cx: f64,
+    /// Principal point y, px.
+    pub cy: f64,
+    /// Distortion k1, k2, p1, p2, k3.
+    pub distortion: (f64, f64, f64, f64, f64),
+}
+
+/// How to open the camera.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Capture {
+    /// Frame width.
+    pub width: u32,
+    /// Frame height.
+    pub height: u32,
+    /// Frames per second.
+    pub fps: u32,
+    /// Further V4L2 properties by name (brightness, contrast, ...).
+    pub properties: BTreeMap<String, f64>,
+}
+
+/// One HSV range, OpenCV scale (H 0-180, a high hue above 180 wraps).
+pub type HsvRange = ((u16, u16, u16), (u16, u16, u16));
+
+/// The colour ranges of the ball and the plate markers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HsvRanges {
+    /// The ball.
+    pub red: HsvRange,
+    /// One team's centre dot.
+    pub yellow: HsvRange,
+    /// The other team's centre dot.
+    pub blue: HsvRange,
+    /// One robot's corner dots.
+    pub green: HsvRange,
+    /// The other robot's corner dots.
+    pub pink: HsvRange,
+}
+
+/// A pitch file, as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PitchSpec {
+    /// A name for logs.
+    pub name: String,
+    /// The room.
+    pub room: String,
+    /// Goal line to goal line, mm.
+    pub length: f64,
+    /// Touch line to touch line, mm.
+    pub width: f64,
+    /// Width of each goal mouth, mm.
+    pub goal_mouth: f64,
+    /// Radius of the defence semicircle around each goal centre, mm.
+    pub defence_radius: f64,
+    /// The camera image.
+    pub image: ImageSize,
+    /// Undistorted image points of the corners: top-left, top-right,
+    /// bottom-right, bottom-left (exactly four).
+    pub corners: Vec<(f64, f64)>,
+    /// The camera.
+    pub camera: Camera,
+    /// Capture settings.
+    pub capture: Capture,
+    /// Colour ranges.
+    pub hsv: HsvRanges,
+    /// The pitch polygon in image pixels.
+    pub crop: Vec<(f64, f64)>,
+}
+
+/// The pitch in use: its spec and what follows from it.
+#[derive(Debug, Clone, PartialEq, Resource)]
+pub struct Pitch {
+    /// The file's contents.
+    pub spec: PitchSpec,
+    /// Undistorted image pixels to pitch millimetres.
+    pub to_pitch: Homography,
+    /// Pitch millimetres to undistorted image pixels.
+    pub to_image: Homography,
+    /// The point of the pitch under the camera (the principal point, mapped).
+    pub nadir: DVec2,
+}
+
+impl Pitch {
+    /// A built-in pitch: 0 (room 3.D03) or 1 (room 3.D04).
+    pub fn built_in(n: u8) -> Result<Pitch, WorldError> {
+        let (name, text) = BUILT_IN
+            .get(usize::from(n))
+            .ok_or_else(|| WorldError::Invalid {
+                path: format!("pitch {n}"),
+                field: "pitch",
+                reason: "there are built-in pitches 0 and 1 only".into(),
+            })?;
+        Pitch::parse(text, &format!("built-in {name}"))
+    }
+
+    /// Read and check a pitch file.
+    pub fn load(path: &Path) -> Result<Pitch, WorldError> {
+        let text = std::fs::read_to_string(path).map_err(|e| WorldError::Io {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Pitch::parse(&text, &path.display().to_string())
+    }
+
+    /// Parse and check pitch text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Pitch, WorldError> {
+        let spec: PitchSpec = super::parse_ron(text, origin)?;
+        let invalid = |field: &'static str, reason: String| WorldError::Invalid {
+            path: origin.to_string(),
+            field,
+            reason,
+        };
+        for (field, v) in [
+            ("length", spec.length),
+            ("width", spec.width),
+            ("goal_mouth", spec.goal_mouth),
+            ("defence_radius", spec.defence_radius),
+            ("camera.height", spec.camera.height),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(
+                    field,
+                    format!("must be a positive length, not {v}"),
+                ));
+            }
+        }
+        if spec.goal_mouth >= spec.width {
+            return Err(invalid(
+                "goal_mouth",
+                "must be narrower than the pitch".into(),
+            ));
+        }
+        if !(0.0..spec.camera.height).contains(&spec.camera.plate_height) {
+            return Err(invalid(
+                "camera.plate_height",
+                "must be between 0 and the camera height".into(),
+            ));
+        }
+        if spec.crop.len() < 3 {
+            return Err(invalid(
+                "crop",
+                format!("needs at least 3 points, has {}", spec.crop.len()),
+            ));
+        }
+        for (name, (lo, hi)) in [
+            ("hsv.red", spec.hsv.red),
+            ("hsv.yellow", spec.hsv.yellow),
+            ("hsv.blue", spec.hsv.blue),
+            ("hsv.green", spec.hsv.green),
+            ("hsv.pink", spec.hsv.pink),
+        ] {
+            if lo.0 > hi.0 || lo.1 > hi.1 || lo.2 > hi.2 || hi.1 > 255 || hi.2 > 255 || hi.0 > 360 {
+                return Err(invalid(
+                    name,
+                    format!("{lo:?} to {hi:?} is not a range of H, S, V"),
+                ));
+            }
+        }
+        let (hl, hw) = (spec.length / 2.0, spec.width / 2.0);
+        let to = [
+            DVec2::new(-hl, hw),
+            DVec2::new(hl, hw),
+            DVec2::new(hl, -hw),
+            DVec2::new(-hl, -hw),
+        ];
+        let from: [DVec2; 4] = match spec.corners[..] {
+            [a, b, c, d] => [a, b, c, d].map(|(x, y)| DVec2::new(x, y)),
+            _ => {
+                return Err(invalid(
+                    "corners",
+                    format!("needs exactly 4 points, has {}", spec.corners.len()),
+                ));
+            }
+        };
+        let to_pitch = Homography::from_points(from, to)
+            .ok_or_else(|| invalid("corners", "three of the corners are on one line".into()))?;
+        let to_image = to_pitch
+            .inverse()
+            .ok_or_else(|| invalid("corners", "the corners do not span the pitch".into()))?;
+        let nadir = to_pitch.apply(DVec2::new(spec.camera.cx, spec.camera.cy));
+        Ok(Pitch {
+            spec,
+            to_pitch,
+            to_image,
+            nadir,
+        })
+    }
+
+    /// The centre of the goal on the left (`-1.0`) or right (`1.0`) goal line.
+    pub fn goal_centre(&self, side: f64) -> DVec2 {
+        DVec2::new(side.signum() * self.spec.length / 2.0, 0.0)
+    }
+
+    /// Correct a plate position (mm) for the plate's height.
+    pub fn parallax(&self, at: DVec2) -> DVec2 {
+        super::geometry::parallax(
+            at,
+            self.nadir,
+            self.spec.camera.height,
+            self.spec.camera.plate_height,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_built_in_pitches_load() {
+        for n in [0, 1] {
+            let p = Pitch::built_in(n).unwrap();
+            assert_eq!(p.spec.image.width, 640);
+            // The image corners land on the pitch corners.
+            let tl = p
+                .to_pitch
+                .apply(DVec2::new(p.spec.corners[0].0, p.spec.corners[0].1));
+            assert!((tl - DVec2::new(-1455.0, 1065.0)).length() < 1e-6);
+        }
+        assert!(Pitch::built_in(2).is_err());
+    }
+
+    #[test]
+    fn pitch_0_is_five_mm_a_pixel() {
+        let p = Pitch::built_in(0).unwrap();
+        let a = p.to_pitch.apply(DVec2::new(327.0, 237.0));
+        let b = p.to_pitch.apply(DVec2::new(337.0, 227.0));
+        assert!(a.length() < 1e-6, "{a}");
+        assert!((b - DVec2::new(50.0, 50.0)).length() < 1e-6, "{b}");
+        assert!(
+            (p.nadir - DVec2::new(40.95, -28.1)).length() < 1e-6,
+            "{}",
+            p.nadir
+        );
+    }
+
+    #[test]
+    fn errors_name_the_file_line_or_field() {
+        let text = BUILT_IN[0]
+            .1
+            .replacen("goal_mouth: 650.0", "goal_mouth: 650.0,,", 1);
+        let err = Pitch::parse(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.starts_with("x.ron:"), "{err}");
+        let text = BUILT_IN[0]
+            .1
+            .replacen("goal_mouth: 650.0", "goal_mouht: 650.0", 1);
+        let err = Pitch::parse(&text, "x.ron").unwrap_err().to_string();
+        let line = BUILT_IN[0]
+            .1
+            .lines()
+            .position(|l| l.contains("goal_mouth: 650.0"))
+            .unwrap()
+            + 1;
+        assert!(err.starts_with(&format!("x.ron:{line}:")), "{err}");
+        let text = BUILT_IN[0].1.replacen("width: 2130.0", "width: -5.0", 1);
+        let err = Pitch::parse(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("width") && err.contains("positive"), "{err}");
+        let text = BUILT_IN[0].1.replacen(
+            "(618.0, 24.0), (618.0, 450.0)",
+            "(36.0, 24.0), (36.0, 24.0)",
+            1,
+        );
+        assert!(
+            Pitch::parse(&text, "x.ron")
+                .unwrap_err()
+                .to_string()
+                .contains("corners")
+        );
+    }
+}
