@@ -52,8 +52,8 @@ run: deps
 	printf '%s\r\n' "$$line" > "$$(head -n 1 target/robot.path)"; \
 	sleep 4; kill $$pid; wait $$pid 2>/dev/null || true; \
 	cat target/robot.log
-	@echo "==> crab --color blue --goal left --pitch 0"
-	@$(CRAB) --color blue --goal left --pitch 0
+	@echo "==> crab --color blue --goal left --pitch 0, with operator commands on its standard input"
+	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --color blue --goal left --pitch 0
 
 test: deps toolchain
 	$(CARGO) fmt --check
@@ -66,7 +66,7 @@ test: deps toolchain
 
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
-	$(CARGO) bench --bench protocol --bench radio
+	$(CARGO) bench --bench protocol --bench radio --bench world
 
 clean:
 	$(CARGO) clean

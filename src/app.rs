@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use bevy_app::{App, Plugin, PostUpdate, PreUpdate, Update};
+use bevy_app::{App, Plugin, PostUpdate, PreUpdate, ScheduleRunnerPlugin, Update};
 use bevy_ecs::schedule::{IntoScheduleConfigs, SystemSet};
 use bevy_time::{TimePlugin, TimeUpdateStrategy};
 
@@ -56,6 +56,50 @@ pub fn headless_app(step: Duration) -> App {
     let mut app = App::new();
     app.add_plugins((TimePlugin, StagesPlugin))
         .insert_resource(TimeUpdateStrategy::ManualDuration(step));
+    app
+}
+
+/// Everything a live match needs besides the stages.
+pub struct MatchSetup {
+    /// Our team's colour.
+    pub color: crate::world::TeamColor,
+    /// The side our goal is on at the start.
+    pub goal: crate::world::Side,
+    /// The pitch.
+    pub pitch: crate::world::Pitch,
+    /// World parameters (smoothing, timing, tick rate).
+    pub params: crate::world::WorldParams,
+    /// Our robots' radios.
+    pub radios: crate::comms::Radios,
+}
+
+/// The plugins of a match, on any app: world model and radios.
+pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
+    app.insert_resource(setup.pitch)
+        .insert_resource(setup.params)
+        .add_plugins((
+            crate::world::WorldPlugin {
+                our_color: setup.color,
+                our_goal: setup.goal,
+            },
+            crate::comms::CommsPlugin,
+        ))
+        .insert_resource(setup.radios);
+}
+
+/// A live match: time from the real clock, one tick every `1 / tick_rate`
+/// seconds, operator commands from standard input; `run()` returns when the
+/// operator quits.
+pub fn live_app(setup: MatchSetup) -> App {
+    let period = Duration::from_secs_f64(1.0 / setup.params.tick_rate);
+    let mut app = App::new();
+    app.add_plugins((
+        TimePlugin,
+        StagesPlugin,
+        ScheduleRunnerPlugin::run_loop(period),
+    ));
+    add_match_plugins(&mut app, setup);
+    app.add_plugins(crate::world::operator::OperatorPlugin);
     app
 }
 

@@ -61,6 +61,10 @@ pub struct Cli {
     #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
     pub pitch: Option<PitchRef>,
 
+    /// World-model parameters (smoothing, timing) [default: the built-in assets/world.ron].
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+
     /// A tool instead of a match.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -300,8 +304,19 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Radio(cmd)) => setup::run(cmd),
         None => {
             let config = MatchConfig::resolve(&cli)?;
+            let pitch = match config.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
+                PitchRef::Builtin(n) => crate::world::Pitch::built_in(*n)?,
+                PitchRef::File(path) => crate::world::Pitch::load(path)?,
+            };
+            let params = match &cli.world {
+                Some(path) => {
+                    let text = std::fs::read_to_string(path)
+                        .with_context(|| format!("reading {}", path.display()))?;
+                    crate::world::WorldParams::parse(&text, &path.display().to_string())?
+                }
+                None => crate::world::WorldParams::default(),
+            };
             let radios = open_radios(&config)?;
-            tracing::info!("configuration checked");
             println!("{}", config.summary());
             for (robot, radio) in &radios.0 {
                 let state = if radio.connected() {
@@ -314,12 +329,28 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     robot.name()
                 );
             }
+            let color = config.color.unwrap_or(TeamColor::Blue);
+            let goal = config.goal.unwrap_or(Side::Left);
             println!(
-                "\nThe match loop (vision, world model, planner) is not built yet, so there is \
-                 no match to play; `crab packet --help` and `crab robot --help` show the radio \
-                 tools that work today."
+                "\ncontrol loop at {} ticks a second on {}; we are {color:?}, defending the {goal:?} goal.\n\
+                 Vision and the planner are not built yet, so nothing is seen or sent.\n{}",
+                params.tick_rate,
+                pitch.spec.name,
+                crate::world::operator::HELP
             );
-            Ok(ExitCode::SUCCESS)
+            let setup = crate::app::MatchSetup {
+                color,
+                goal,
+                pitch,
+                params,
+                radios,
+            };
+            let exit = crate::app::live_app(setup).run();
+            Ok(if exit.is_success() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
     }
 }

@@ -280,3 +280,30 @@ fn explain_shows_low_level_commands() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_live_run_takes_operator_commands_until_end_of_input() {
+    let o = crab_stdin(
+        &["-c", "y", "-g", "right", "--pitch", "1"],
+        b"kickoff them\nswitch\npenalty us\nkickof us\nplay\n",
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (out, err) = (stdout(&o), stderr(&o));
+    assert!(
+        out.contains("control loop at 30 ticks a second on pitch 1"),
+        "{out}"
+    );
+    assert!(out.contains("did you mean kickoff"), "{out}");
+    for line in [
+        "game state: Stopped -> Kickoff(Them)",
+        "game state: Kickoff(Them) -> Penalty(Us)",
+        "game state: Penalty(Us) -> Normal",
+        "sides switched: our goal is now on the Left",
+        "operator input ended",
+    ] {
+        assert!(err.contains(line), "{line} missing from:\n{err}");
+    }
+    let o = crab(&["--world", "Cargo.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("Cargo.toml:1:"), "{}", stderr(&o));
+}

@@ -387,3 +387,27 @@ fn the_ambiguity_check_catches_an_ambiguity() {
     strict(&mut app);
     app.update();
 }
+
+#[test]
+fn estimates_are_predicted_past_now_by_the_vision_delay() {
+    let mut app = headless_app(FRAME);
+    app.add_plugins(WorldPlugin {
+        our_color: TeamColor::Blue,
+        our_goal: Side::Left,
+    });
+    app.update();
+    let delay = app.world().resource::<WorldParams>().vision_delay;
+    assert_eq!(delay, 0.1);
+    let v = DVec2::new(800.0, 0.0);
+    for _ in 0..10 {
+        let t = now(&app) + FRAME.as_secs_f64();
+        frame(&mut app, Some(v * t), vec![]);
+    }
+    let expected = v * (now(&app) + delay);
+    let (pose, ..) = ball(&mut app);
+    assert!(
+        (pose.pitch - expected).length() < 2.0,
+        "{} vs {expected}",
+        pose.pitch
+    );
+}

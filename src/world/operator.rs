@@ -154,7 +154,11 @@ pub fn apply_operator_commands(
             }
             Ok(Some(OperatorCommand::Log(levels))) => {
                 crate::logging::set_levels(&levels);
-                println!("showing log levels {levels:?}");
+                let names: Vec<String> = levels
+                    .iter()
+                    .map(|l| l.as_str().to_ascii_lowercase())
+                    .collect();
+                println!("showing log levels {}", names.join(", "));
             }
             Ok(Some(OperatorCommand::Help)) => println!("{HELP}"),
             Ok(Some(OperatorCommand::Quit)) => {

@@ -1,0 +1,73 @@
+//! Criterion benchmark of one control tick of a 2v2 world: a frame of
+//! detections (ball and four plates) in, smoothing and game state, radios
+//! (two robots on in-process channels) out.
+
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::DVec2;
+use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
+use tractor_crab::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
+use tractor_crab::protocol::Address;
+use tractor_crab::world::{
+    BallDetection, Detections, Pitch, PlateColor, RobotDetection, Side, TeamColor, WorldParams,
+};
+
+fn tick(c: &mut Criterion) {
+    let mut app = headless_app(Duration::from_millis(33));
+    let mut radios = Radios::default();
+    let mut far_ends = Vec::new();
+    for id in [Address::Defender, Address::Attacker] {
+        let (pc, robot) = ChannelEndpoint::pair();
+        radios.0.insert(
+            id,
+            Radio::new(Link::new(id, LinkConfig::default(), 1), Box::new(pc)),
+        );
+        far_ends.push(robot);
+    }
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            color: TeamColor::Blue,
+            goal: Side::Left,
+            pitch: Pitch::built_in(0).unwrap(),
+            params: WorldParams::default(),
+            radios,
+        },
+    );
+    app.update();
+    let mut t = 0.0f64;
+    c.bench_function("world/tick_2v2", |b| {
+        b.iter(|| {
+            t += 0.033;
+            let robots = [
+                (TeamColor::Blue, PlateColor::Green, -900.0),
+                (TeamColor::Blue, PlateColor::Pink, -300.0),
+                (TeamColor::Yellow, PlateColor::Green, 300.0),
+                (TeamColor::Yellow, PlateColor::Pink, 900.0),
+            ]
+            .map(|(team, plate, x)| RobotDetection {
+                team,
+                plate,
+                px: DVec2::ZERO,
+                mm: DVec2::new(x, 100.0 * t.sin()),
+                heading: t % 3.0,
+            });
+            app.world_mut().write_message(Detections {
+                captured_at: t,
+                ball: Some(BallDetection {
+                    px: DVec2::ZERO,
+                    mm: DVec2::new(200.0 * t.cos(), 150.0),
+                }),
+                robots: robots.to_vec(),
+            });
+            app.update();
+            for end in &far_ends {
+                while end.recv_raw().is_some() {}
+            }
+        })
+    });
+}
+
+criterion_group!(benches, tick);
+criterion_main!(benches);
