@@ -30,8 +30,8 @@ toolchain:
 # Until the simulator exists, the most complete thing crab does is the radio
 # codec and the firmware model: encode a planner-sized packet, decode it back,
 # show what the robot compiles it to, reject a corrupted copy, send it to a
-# stand-in robot on a pseudo-terminal and show what the robot did, and check
-# a match configuration.
+# stand-in robot on a pseudo-terminal and show what the robot did, and run the
+# control loop with a few operator commands piped in.
 run: deps
 	$(CARGO) build --release
 	@echo "==> crab packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'"
@@ -47,6 +47,7 @@ run: deps
 	echo "==> crab packet decode $$bad   (one character corrupted)"; \
 	$(CRAB) packet decode "$$bad" || echo "(exit status $$?: rejected, as it should be)"; \
 	echo "==> crab robot --pty, sent that packet through the pseudo-terminal it prints"; \
+	rm -f target/robot.path; \
 	$(CRAB) robot --pty > target/robot.path 2> target/robot.log & pid=$$!; \
 	for _ in 1 2 3 4 5 6 7 8 9 10; do [ -s target/robot.path ] && break; sleep 0.2; done; \
 	printf '%s\r\n' "$$line" > "$$(head -n 1 target/robot.path)"; \
