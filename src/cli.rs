@@ -309,11 +309,10 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 PitchRef::File(path) => crate::world::Pitch::load(path)?,
             };
             let params = match &cli.world {
-                Some(path) => {
-                    let text = std::fs::read_to_string(path)
-                        .with_context(|| format!("reading {}", path.display()))?;
-                    crate::world::WorldParams::parse(&text, &path.display().to_string())?
-                }
+                Some(path) => crate::world::WorldParams::parse(
+                    &crate::assets::read(path)?,
+                    &path.display().to_string(),
+                )?,
                 None => crate::world::WorldParams::default(),
             };
             let radios = open_radios(&config)?;

@@ -13,9 +13,11 @@
 //! - [`world`]: entities, smoothing, frames and game state;
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
+//! - [`assets`]: loading RON asset files with file:line:column errors;
 //! - [`suggest`]: "did you mean" for misspelt names.
 
 pub mod app;
+pub mod assets;
 pub mod cli;
 pub mod comms;
 pub mod firmware;

@@ -37,7 +37,6 @@ pub use profile::RobotProfile;
 use crate::protocol::packet::{self, ROBOT_RX_BUFFER};
 use crate::protocol::{Ack, Address, Checksum, Frame, LineSplitter, ProtocolError, RawLine, abi};
 use exec::{Outputs, Progress, Status};
-use thiserror::Error;
 
 /// The longest debug or error text (the line stays within 60 bytes).
 pub const MAX_MESSAGE: usize = 40;
@@ -51,39 +50,7 @@ const OUTBOX: usize = 16;
 const EVENTS: usize = 32;
 
 /// Errors loading a robot profile.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-pub enum FirmwareError {
-    /// The file could not be read.
-    #[error("{path}: {reason}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The operating system's reason.
-        reason: String,
-    },
-    /// The file is not valid RON for a profile.
-    #[error("{path}:{line}:{column}: {reason}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// Line, from 1.
-        line: usize,
-        /// Column, from 1.
-        column: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A value the firmware cannot work with.
-    #[error("{path}: {field}: {reason}")]
-    Invalid {
-        /// The file.
-        path: String,
-        /// The field, dotted.
-        field: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-}
+pub type FirmwareError = crate::assets::AssetError;
 
 /// Why a line was ignored.
 #[derive(Debug, Clone, PartialEq, Eq)]

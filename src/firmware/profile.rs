@@ -133,21 +133,12 @@ impl Default for RobotProfile {
 impl RobotProfile {
     /// Read and check a profile file.
     pub fn load(path: &Path) -> Result<RobotProfile, FirmwareError> {
-        let text = std::fs::read_to_string(path).map_err(|e| FirmwareError::Io {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        RobotProfile::parse(&text, &path.display().to_string())
+        RobotProfile::parse(&crate::assets::read(path)?, &path.display().to_string())
     }
 
     /// Parse and check profile text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<RobotProfile, FirmwareError> {
-        let profile: RobotProfile = ron::from_str(text).map_err(|e| FirmwareError::Parse {
-            path: origin.to_string(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            reason: e.code.to_string(),
-        })?;
+        let profile: RobotProfile = crate::assets::parse_ron(text, origin)?;
         profile
             .check()
             .map_err(|(field, reason)| FirmwareError::Invalid {

@@ -19,7 +19,6 @@ pub mod systems;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 pub use filter::{Freshness, Track, TrackParams};
 pub use frames::{Sides, SwitchSides};
@@ -30,53 +29,10 @@ pub use systems::WorldPlugin;
 /// The built-in world parameters.
 pub const WORLD_PARAMS: &str = include_str!("../../assets/world.ron");
 
-/// Errors loading world assets.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-pub enum WorldError {
-    /// The file could not be read.
-    #[error("{path}: {reason}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Why.
-        reason: String,
-    },
-    /// Not valid RON for the asset.
-    #[error("{path}:{line}:{column}: {reason}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// Line, from 1.
-        line: usize,
-        /// Column, from 1.
-        column: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A value that cannot be used.
-    #[error("{path}: {field}: {reason}")]
-    Invalid {
-        /// The file.
-        path: String,
-        /// The field.
-        field: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-}
+/// Errors loading world assets (pitch files, parameters).
+pub type WorldError = crate::assets::AssetError;
 
-/// Parse RON, turning errors into `file:line:column`.
-pub fn parse_ron<T: serde::de::DeserializeOwned>(
-    text: &str,
-    origin: &str,
-) -> Result<T, WorldError> {
-    ron::from_str(text).map_err(|e| WorldError::Parse {
-        path: origin.to_string(),
-        line: e.span.start.line,
-        column: e.span.start.col,
-        reason: e.code.to_string(),
-    })
-}
+pub use crate::assets::parse_ron;
 
 /// A team's colour (the centre dot of its robots' plates).
 #[derive(

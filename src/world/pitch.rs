@@ -149,11 +149,7 @@ impl Pitch {
 
     /// Read and check a pitch file.
     pub fn load(path: &Path) -> Result<Pitch, WorldError> {
-        let text = std::fs::read_to_string(path).map_err(|e| WorldError::Io {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        Pitch::parse(&text, &path.display().to_string())
+        Pitch::parse(&crate::assets::read(path)?, &path.display().to_string())
     }
 
     /// Parse and check pitch text; `origin` names it in errors.

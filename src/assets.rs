@@ -1,0 +1,62 @@
+//! Loading RON asset files (pitches, robot profiles, parameters) with clear errors.
+//!
+//! Syntax errors name `file:line:column`; values that parse but cannot be
+//! used name the field.
+
+use thiserror::Error;
+
+/// What is wrong with an asset file.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum AssetError {
+    /// The file could not be read.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// Not valid RON for the asset.
+    #[error("{path}:{line}:{column}: {reason}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A value that cannot be used.
+    #[error("{path}: {field}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The field, dotted.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Parse RON text; `origin` names it in errors.
+pub fn parse_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> Result<T, AssetError> {
+    ron::from_str(text).map_err(|e| AssetError::Parse {
+        path: origin.to_string(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        reason: e.code.to_string(),
+    })
+}
+
+/// Read a file's text for parsing.
+pub fn read(path: &std::path::Path) -> Result<String, AssetError> {
+    std::fs::read_to_string(path).map_err(|e| AssetError::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
+}
