@@ -22,6 +22,7 @@ pub mod cli;
 pub mod comms;
 pub mod firmware;
 pub mod logging;
+pub mod plan;
 pub mod protocol;
 pub mod suggest;
 pub mod world;
