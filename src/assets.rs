@@ -45,11 +45,24 @@ pub fn parse_ron<T: serde::de::DeserializeOwned>(
     text: &str,
     origin: &str,
 ) -> Result<T, AssetError> {
-    ron::from_str(text).map_err(|e| AssetError::Parse {
-        path: origin.to_string(),
-        line: e.span.start.line,
-        column: e.span.start.col,
-        reason: e.code.to_string(),
+    ron::from_str(text).map_err(|e| {
+        let hint = match &e.code {
+            ron::Error::NoSuchEnumVariant {
+                expected, found, ..
+            }
+            | ron::Error::NoSuchStructField {
+                expected, found, ..
+            } => crate::suggest::nearest(found, expected)
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        AssetError::Parse {
+            path: origin.to_string(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            reason: format!("{}{hint}", e.code),
+        }
     })
 }
 

@@ -85,6 +85,60 @@ pub enum Command {
     /// Configure a USB RF stick.
     #[command(subcommand)]
     Radio(setup::RadioCommand),
+    /// Check plan files: print a summary and warnings, or the errors (exit 2).
+    Check(CheckArgs),
+}
+
+/// Arguments of `crab check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// Plans: paths, or bare names such as `game` for `plans/game.ron`.
+    #[arg(value_name = "PLAN", required = true, value_parser = PlanRef::parse)]
+    pub plans: Vec<PlanRef>,
+}
+
+/// Run `crab check`: every plan is checked; exit 2 if any has an error.
+pub fn check(args: &CheckArgs) -> Result<ExitCode> {
+    let mut failed = false;
+    for plan in &args.plans {
+        let tried = plan.candidates();
+        let Some(path) = tried.iter().find(|p| p.is_file()) else {
+            eprintln!("{}: no such plan file", tried[0].display());
+            failed = true;
+            continue;
+        };
+        match crate::plan::load(path) {
+            Ok((compiled, warnings)) => {
+                for w in &warnings {
+                    println!(
+                        "{}:{}:{}: warning: {}",
+                        path.display(),
+                        w.line,
+                        w.column,
+                        w.message
+                    );
+                }
+                println!(
+                    "{}: ok: {} params; defender {} rules, attacker {} rules; {} goals; {} warnings",
+                    path.display(),
+                    compiled.params.len(),
+                    compiled.defender.len(),
+                    compiled.attacker.len(),
+                    compiled.goals.len(),
+                    warnings.len()
+                );
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                failed = true;
+            }
+        }
+    }
+    Ok(if failed {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// A log level of the spec's `-l` list.
@@ -302,8 +356,15 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Send(args)) => radio::send(args),
         Some(Command::Shell(args)) => radio::shell(args),
         Some(Command::Radio(cmd)) => setup::run(cmd),
+        Some(Command::Check(args)) => check(args),
         None => {
             let config = MatchConfig::resolve(&cli)?;
+            if let Some(path) = &config.plan {
+                let (_, warnings) = crate::plan::load(path)?;
+                for w in warnings {
+                    tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
+                }
+            }
             let pitch = match config.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
                 PitchRef::Builtin(n) => crate::world::Pitch::built_in(*n)?,
                 PitchRef::File(path) => crate::world::Pitch::load(path)?,

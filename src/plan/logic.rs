@@ -1,0 +1,202 @@
+//! Compiled preconditions: evaluation, and the checks the compiler makes on them.
+//!
+//! The checks enumerate the truth values of the distinct atoms of a rule
+//! list (with exactly one game state true), so "no rule applies in some
+//! game state" and "this rule can never be chosen" are exact for
+//! independent atoms. Atoms that the world ties together (holding the ball
+//! and closed grabbers, say) are treated as independent, which errs on the
+//! side of warning.
+
+use super::spec::GameStateSpec;
+
+/// A precondition about the world, arguments in run-time units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Atom {
+    /// The ball is in the robot's catch zone.
+    CanCatchBall,
+    /// The robot believes its grabbers open.
+    GrabbersOpen,
+    /// The robot holds the ball.
+    HasBall,
+    /// The ball moves and the robot is within this many mm of it.
+    NearKickedBall(f64),
+    /// The robot faces the defending point within this many radians.
+    FacingDefendPoint(f64),
+    /// The robot is further than this many mm from the defending point.
+    FarFromDefendPoint(f64),
+    /// The robot faces the ball within this many radians.
+    FacingBall(f64),
+    /// The ball moves slower than this many mm/s.
+    BallStatic(f64),
+    /// The ball is within this many mm of our goal centre.
+    BallNearOurGoal(f64),
+    /// The ball's direction is within this many radians of straight at our goal.
+    BallHeadingToOurGoal(f64),
+    /// No other robot is nearer the ball, nor nearer our goal than the ball.
+    FastestToBall,
+    /// The ball is in our half.
+    BallInOurHalf,
+    /// The ball has been seen recently.
+    BallSeen,
+}
+
+/// A compiled precondition.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cond {
+    /// Always true.
+    Always,
+    /// Negation.
+    Not(Box<Cond>),
+    /// Conjunction.
+    All(Vec<Cond>),
+    /// Disjunction.
+    Any(Vec<Cond>),
+    /// The game state.
+    GameState(GameStateSpec),
+    /// A fact about the world.
+    Atom(Atom),
+}
+
+impl Cond {
+    /// Evaluate with the game state and a judge of atoms.
+    pub fn eval(&self, state: GameStateSpec, atom: &mut impl FnMut(&Atom) -> bool) -> bool {
+        match self {
+            Cond::Always => true,
+            Cond::Not(c) => !c.eval(state, atom),
+            Cond::All(list) => list.iter().all(|c| c.eval(state, atom)),
+            Cond::Any(list) => list.iter().any(|c| c.eval(state, atom)),
+            Cond::GameState(s) => *s == state,
+            Cond::Atom(a) => atom(a),
+        }
+    }
+
+    fn atoms<'a>(&'a self, out: &mut Vec<&'a Atom>) {
+        match self {
+            Cond::Not(c) => c.atoms(out),
+            Cond::All(l) | Cond::Any(l) => l.iter().for_each(|c| c.atoms(out)),
+            Cond::Atom(a) if !out.contains(&a) => out.push(a),
+            _ => {}
+        }
+    }
+}
+
+/// Beyond this many distinct atoms the checks are skipped (2^n cases).
+const MAX_ATOMS: usize = 14;
+
+/// Every (game state, atom truth assignment) case of a list of conditions.
+fn cases<'a>(conds: &[&'a Cond]) -> Option<(Vec<&'a Atom>, u32)> {
+    let mut atoms = Vec::new();
+    for c in conds {
+        c.atoms(&mut atoms);
+    }
+    (atoms.len() <= MAX_ATOMS).then(|| {
+        let n = atoms.len() as u32;
+        (atoms, n)
+    })
+}
+
+fn eval_case(cond: &Cond, state: GameStateSpec, atoms: &[&Atom], bits: u32) -> bool {
+    cond.eval(state, &mut |a| {
+        atoms
+            .iter()
+            .position(|x| *x == a)
+            .is_some_and(|i| bits & (1 << i) != 0)
+    })
+}
+
+/// A game state in which, for some truth of the atoms, no condition holds.
+pub fn uncovered_state(conds: &[&Cond]) -> Option<GameStateSpec> {
+    let (atoms, n) = cases(conds)?;
+    GameStateSpec::ALL.into_iter().find(|&state| {
+        (0..1u32 << n).any(|bits| !conds.iter().any(|c| eval_case(c, state, &atoms, bits)))
+    })
+}
+
+/// The indices of conditions that are never the first to hold.
+pub fn unreachable(conds: &[&Cond]) -> Vec<usize> {
+    let Some((atoms, n)) = cases(conds) else {
+        return Vec::new();
+    };
+    (0..conds.len())
+        .filter(|&j| {
+            !GameStateSpec::ALL.into_iter().any(|state| {
+                (0..1u32 << n).any(|bits| {
+                    eval_case(conds[j], state, &atoms, bits)
+                        && !conds[..j].iter().any(|c| eval_case(c, state, &atoms, bits))
+                })
+            })
+        })
+        .collect()
+}
+
+/// Whether, for some game state and truth of the atoms, no condition holds.
+pub fn can_all_fail(conds: &[&Cond]) -> bool {
+    let Some((atoms, n)) = cases(conds) else {
+        return false;
+    };
+    GameStateSpec::ALL.into_iter().any(|state| {
+        (0..1u32 << n).any(|bits| !conds.iter().any(|c| eval_case(c, state, &atoms, bits)))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gs(s: GameStateSpec) -> Cond {
+        Cond::GameState(s)
+    }
+
+    #[test]
+    fn coverage_needs_a_rule_that_holds_in_every_case() {
+        let has = Cond::Atom(Atom::HasBall);
+        let conds = [gs(GameStateSpec::Stopped), has.clone()];
+        let refs: Vec<&Cond> = conds.iter().collect();
+        assert_eq!(uncovered_state(&refs), Some(GameStateSpec::Normal));
+        let conds = [gs(GameStateSpec::Stopped), has.clone(), Cond::Always];
+        let refs: Vec<&Cond> = conds.iter().collect();
+        assert_eq!(uncovered_state(&refs), None);
+        let both = [has.clone(), Cond::Not(Box::new(has))];
+        let refs: Vec<&Cond> = both.iter().collect();
+        assert_eq!(uncovered_state(&refs), None, "complementary rules cover");
+    }
+
+    #[test]
+    fn rules_after_a_catch_all_are_unreachable() {
+        let conds = [
+            Cond::Atom(Atom::HasBall),
+            Cond::Always,
+            Cond::Atom(Atom::CanCatchBall),
+        ];
+        let refs: Vec<&Cond> = conds.iter().collect();
+        assert_eq!(unreachable(&refs), vec![2]);
+    }
+
+    #[test]
+    fn a_goal_whose_steps_can_all_fail_is_found() {
+        let open = Cond::Atom(Atom::GrabbersOpen);
+        let steps = [
+            Cond::All(vec![Cond::Atom(Atom::CanCatchBall), open.clone()]),
+            open.clone(),
+        ];
+        let refs: Vec<&Cond> = steps.iter().collect();
+        assert!(can_all_fail(&refs));
+        let steps = [open.clone(), Cond::Not(Box::new(open))];
+        let refs: Vec<&Cond> = steps.iter().collect();
+        assert!(!can_all_fail(&refs));
+    }
+
+    #[test]
+    fn evaluation_follows_the_connectives() {
+        let c = Cond::All(vec![
+            Cond::Any(vec![
+                gs(GameStateSpec::Normal),
+                gs(GameStateSpec::KickoffUs),
+            ]),
+            Cond::Not(Box::new(Cond::Atom(Atom::HasBall))),
+        ]);
+        assert!(c.eval(GameStateSpec::Normal, &mut |_| false));
+        assert!(!c.eval(GameStateSpec::Normal, &mut |_| true));
+        assert!(!c.eval(GameStateSpec::Stopped, &mut |_| false));
+    }
+}
