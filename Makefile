@@ -67,7 +67,7 @@ test: deps toolchain
 
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
-	$(CARGO) bench --bench protocol --bench radio --bench world
+	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan
 
 clean:
 	$(CARGO) clean

@@ -33,6 +33,7 @@ fn tick(c: &mut Criterion) {
             pitch: Pitch::built_in(0).unwrap(),
             params: WorldParams::default(),
             radios,
+            plan: None,
         },
     );
     app.update();

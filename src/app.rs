@@ -71,9 +71,12 @@ pub struct MatchSetup {
     pub params: crate::world::WorldParams,
     /// Our robots' radios.
     pub radios: crate::comms::Radios,
+    /// The plan, if the robots are to play (no plan: nothing is decided).
+    pub plan: Option<crate::plan::plugin::ActivePlan>,
 }
 
-/// The plugins of a match, on any app: world model and radios.
+/// The plugins of a match, on any app: world model, radios and, given a
+/// plan, the planner.
 pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
     app.insert_resource(setup.pitch)
         .insert_resource(setup.params)
@@ -85,6 +88,10 @@ pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
             crate::comms::CommsPlugin,
         ))
         .insert_resource(setup.radios);
+    if let Some(plan) = setup.plan {
+        app.insert_resource(plan)
+            .add_plugins(crate::plan::plugin::PlanPlugin);
+    }
 }
 
 /// A live match: time from the real clock, one tick every `1 / tick_rate`

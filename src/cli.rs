@@ -7,6 +7,7 @@
 
 mod explain;
 mod packet;
+mod plans;
 mod radio;
 mod robot;
 mod setup;
@@ -86,59 +87,9 @@ pub enum Command {
     #[command(subcommand)]
     Radio(setup::RadioCommand),
     /// Check plan files: print a summary and warnings, or the errors (exit 2).
-    Check(CheckArgs),
-}
-
-/// Arguments of `crab check`.
-#[derive(Debug, clap::Args)]
-pub struct CheckArgs {
-    /// Plans: paths, or bare names such as `game` for `plans/game.ron`.
-    #[arg(value_name = "PLAN", required = true, value_parser = PlanRef::parse)]
-    pub plans: Vec<PlanRef>,
-}
-
-/// Run `crab check`: every plan is checked; exit 2 if any has an error.
-pub fn check(args: &CheckArgs) -> Result<ExitCode> {
-    let mut failed = false;
-    for plan in &args.plans {
-        let tried = plan.candidates();
-        let Some(path) = tried.iter().find(|p| p.is_file()) else {
-            eprintln!("{}: no such plan file", tried[0].display());
-            failed = true;
-            continue;
-        };
-        match crate::plan::load(path) {
-            Ok((compiled, warnings)) => {
-                for w in &warnings {
-                    println!(
-                        "{}:{}:{}: warning: {}",
-                        path.display(),
-                        w.line,
-                        w.column,
-                        w.message
-                    );
-                }
-                println!(
-                    "{}: ok: {} params; defender {} rules, attacker {} rules; {} goals; {} warnings",
-                    path.display(),
-                    compiled.params.len(),
-                    compiled.defender.len(),
-                    compiled.attacker.len(),
-                    compiled.goals.len(),
-                    warnings.len()
-                );
-            }
-            Err(e) => {
-                eprintln!("{e}");
-                failed = true;
-            }
-        }
-    }
-    Ok(if failed {
-        ExitCode::from(2)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Check(plans::CheckArgs),
+    /// Explain one decision of a plan in a scene.
+    Explain(plans::ExplainArgs),
 }
 
 /// A log level of the spec's `-l` list.
@@ -356,15 +307,23 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Send(args)) => radio::send(args),
         Some(Command::Shell(args)) => radio::shell(args),
         Some(Command::Radio(cmd)) => setup::run(cmd),
-        Some(Command::Check(args)) => check(args),
+        Some(Command::Check(args)) => plans::check(args),
+        Some(Command::Explain(args)) => plans::explain(args),
         None => {
             let config = MatchConfig::resolve(&cli)?;
-            if let Some(path) = &config.plan {
-                let (_, warnings) = crate::plan::load(path)?;
-                for w in warnings {
-                    tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
+            let plan = match &config.plan {
+                Some(path) => {
+                    let (plan, warnings) = crate::plan::load(path)?;
+                    for w in warnings {
+                        tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
+                    }
+                    Some(crate::plan::plugin::ActivePlan::new(
+                        plan,
+                        Some(path.clone()),
+                    ))
                 }
-            }
+                None => None,
+            };
             let pitch = match config.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
                 PitchRef::Builtin(n) => crate::world::Pitch::built_in(*n)?,
                 PitchRef::File(path) => crate::world::Pitch::load(path)?,
@@ -393,7 +352,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let goal = config.goal.unwrap_or(Side::Left);
             println!(
                 "\ncontrol loop at {} ticks a second on {}; we are {color:?}, defending the {goal:?} goal.\n\
-                 Vision and the planner are not built yet, so nothing is seen or sent.\n{}",
+                 Vision is not built yet, so nothing is seen and the planner has nothing to act on.\n{}",
                 params.tick_rate,
                 pitch.spec.name,
                 crate::world::operator::HELP
@@ -404,6 +363,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 pitch,
                 params,
                 radios,
+                plan,
             };
             let exit = crate::app::live_app(setup).run();
             Ok(if exit.is_success() {

@@ -222,7 +222,7 @@ fn help_lists_every_appendix_c_flag() {
 
 #[test]
 fn a_checked_configuration_is_summarised() {
-    let o = crab(&["-c", "b", "-g", "left", "--pitch", "0", "-p", "Cargo.toml"]);
+    let o = crab(&["-c", "b", "-g", "left", "--pitch", "0", "-p", "game"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("blue") && stdout(&o).contains("room 3.D03"));
 }

@@ -170,7 +170,9 @@ impl Source<'_> {
             let word = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
             let clean = !word(self.text[..start].chars().next_back())
                 && !word(self.text[end..].chars().next());
-            if clean {
+            let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let in_comment = self.text[line_start..start].contains("//");
+            if clean && !in_comment {
                 if seen == nth {
                     return start;
                 }
@@ -376,6 +378,28 @@ fn arg_kind(cond: &CondSpec) -> Option<(&'static str, Kind, &Arg)> {
     })
 }
 
+/// The params a precondition reads besides its argument.
+fn cond_params(cond: &CondSpec) -> (&'static str, &'static [(&'static str, Kind)]) {
+    match cond {
+        CondSpec::CanCatchBall => (
+            "CanCatchBall",
+            &[
+                ("catch_zone_length", Kind::Length),
+                ("catch_zone_width", Kind::Length),
+            ],
+        ),
+        CondSpec::NearKickedBall(_) => ("NearKickedBall", &[("ball_static", Kind::Speed)]),
+        CondSpec::BallHeadingToOurGoal(_) => {
+            ("BallHeadingToOurGoal", &[("ball_static", Kind::Speed)])
+        }
+        CondSpec::FacingDefendPoint(_) => ("FacingDefendPoint", &[("defend_radius", Kind::Length)]),
+        CondSpec::FarFromDefendPoint(_) => {
+            ("FarFromDefendPoint", &[("defend_radius", Kind::Length)])
+        }
+        _ => ("", &[]),
+    }
+}
+
 fn resolve(
     cond: &CondSpec,
     kinds: &IndexMap<String, Kind>,
@@ -385,6 +409,14 @@ fn resolve(
     counter: &mut Counter,
 ) -> Result<Cond, AssetError> {
     use logic::Atom;
+    let (name, needed) = cond_params(cond);
+    if !needed.is_empty() {
+        // Found without counting: the argument check below counts this occurrence.
+        let at = src.find(name, section, 0);
+        for (param, kind) in needed {
+            need(param, *kind, kinds, src, at, name)?;
+        }
+    }
     let mut go = |c: &CondSpec| resolve(c, kinds, params, src, section, counter);
     Ok(match cond {
         CondSpec::Always => Cond::Always,

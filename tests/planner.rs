@@ -1,0 +1,589 @@
+//! The planner: Figure 3's goal selection and appendix D's action tables on
+//! scenes, the timing and interrupts with Time stepped by hand, hot reload,
+//! and `crab explain`.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
+use tractor_crab::comms::{Radios, SendInstructions};
+use tractor_crab::plan::decide::{Memory, Role, decide};
+use tractor_crab::plan::facts::{BallFacts, Facts, RobotFacts};
+use tractor_crab::plan::plugin::{ActivePlan, Planner};
+use tractor_crab::plan::spec::GameStateSpec;
+use tractor_crab::plan::{self, Plan};
+use tractor_crab::protocol::Instruction;
+use tractor_crab::world::{
+    BallDetection, Detections, Pitch, PlateColor, RobotDetection, Side, TeamColor, WorldParams,
+};
+
+fn game() -> Plan {
+    plan::load(Path::new("plans/game.ron")).unwrap().0
+}
+
+fn robot(x: f64, y: f64, heading_deg: f64) -> RobotFacts {
+    RobotFacts {
+        at: DVec2::new(x, y),
+        heading: heading_deg.to_radians(),
+    }
+}
+
+/// A scene in the team frame: our goal at (-1455, 0).
+fn facts(me: RobotFacts, ball: Option<(f64, f64, f64, f64)>, opponents: Vec<RobotFacts>) -> Facts {
+    Facts {
+        state: GameStateSpec::Normal,
+        me,
+        grabbers_open: true,
+        has_ball: false,
+        mate: Some(robot(600.0, 600.0, 180.0)),
+        opponents,
+        ball: ball.map(|(x, y, vx, vy)| BallFacts {
+            at: DVec2::new(x, y),
+            velocity: DVec2::new(vx, vy),
+        }),
+        pitch_length: 2910.0,
+    }
+}
+
+fn choice(role: Role, f: &Facts) -> (String, Option<String>, Vec<Instruction>) {
+    let p = game();
+    let d = decide(&p, role, f, &mut Memory::new(&p));
+    (d.explanation.goal, d.explanation.action, d.instructions)
+}
+
+fn goal_and_action(role: Role, f: &Facts) -> (String, String) {
+    let (g, a, _) = choice(role, f);
+    (g, a.unwrap_or_default())
+}
+
+fn pair(g: &str, a: &str) -> (String, String) {
+    (g.to_string(), a.to_string())
+}
+
+#[test]
+fn figure_3_goal_selection_for_the_defender() {
+    // Holding the ball: pass.
+    let mut f = facts(
+        robot(-1000.0, 0.0, 0.0),
+        Some((-920.0, 0.0, 0.0, 0.0)),
+        vec![],
+    );
+    f.has_ball = true;
+    f.grabbers_open = false;
+    assert_eq!(
+        goal_and_action(Role::Defender, &f),
+        pair("Pass", "PassAction")
+    );
+    // The ball too close to our goal: idle.
+    let f = facts(
+        robot(-900.0, 300.0, 0.0),
+        Some((-1200.0, 0.0, 0.0, 0.0)),
+        vec![],
+    );
+    assert_eq!(goal_and_action(Role::Defender, &f).0, "Idle");
+    // Not coming at our goal and we are nearest: get the ball.
+    let f = facts(
+        robot(-600.0, 0.0, 90.0),
+        Some((0.0, 0.0, 0.0, 0.0)),
+        vec![robot(800.0, 0.0, 180.0)],
+    );
+    assert_eq!(goal_and_action(Role::Defender, &f).0, "GetBall");
+    // Coming at our goal: defend, even when we are nearest.
+    let f = facts(
+        robot(-600.0, 0.0, 90.0),
+        Some((0.0, 0.0, -800.0, 0.0)),
+        vec![robot(800.0, 0.0, 180.0)],
+    );
+    assert_eq!(goal_and_action(Role::Defender, &f).0, "Defend");
+    // Someone else nearer the ball: defend.
+    let f = facts(
+        robot(-600.0, 0.0, 90.0),
+        Some((0.0, 0.0, 0.0, 0.0)),
+        vec![robot(100.0, 0.0, 180.0)],
+    );
+    assert_eq!(goal_and_action(Role::Defender, &f).0, "Defend");
+}
+
+#[test]
+fn game_states_come_first() {
+    let base = facts(robot(-600.0, 0.0, 0.0), Some((0.0, 0.0, 0.0, 0.0)), vec![]);
+    for (state, defender, attacker) in [
+        (GameStateSpec::Stopped, "Hold", "Hold"),
+        (GameStateSpec::KickoffUs, "Hold", "Kickoff"),
+        (GameStateSpec::KickoffThem, "Hold", "Hold"),
+        (GameStateSpec::PenaltyUs, "Hold", "PenaltyShoot"),
+        (GameStateSpec::PenaltyThem, "PenaltyDefend", "Hold"),
+    ] {
+        let f = Facts {
+            state,
+            ..base.clone()
+        };
+        assert_eq!(goal_and_action(Role::Defender, &f).0, defender, "{state:?}");
+        assert_eq!(goal_and_action(Role::Attacker, &f).0, attacker, "{state:?}");
+    }
+    let (_, action, sent) = choice(
+        Role::Defender,
+        &Facts {
+            state: GameStateSpec::Stopped,
+            ..base
+        },
+    );
+    assert_eq!(
+        (action.as_deref(), sent),
+        (Some("Brake"), vec![Instruction::Brake(1000)])
+    );
+}
+
+/// Defend scenes: an opponent stands nearer the ball than our defender.
+#[test]
+fn appendix_d1_defend_rows() {
+    // The defending point for a still ball at the centre is (-955, 0).
+    let near_ball = |x, y| vec![robot(x, y, 180.0)];
+    let rows: Vec<(&str, Facts)> = vec![
+        (
+            "GrabBall",
+            facts(
+                robot(-1000.0, 0.0, 0.0),
+                Some((-900.0, 0.0, 0.0, 0.0)),
+                near_ball(-880.0, 0.0),
+            ),
+        ),
+        (
+            "FollowBall",
+            facts(
+                robot(-1000.0, 0.0, 90.0),
+                Some((-800.0, 300.0, 300.0, 0.0)),
+                near_ball(-790.0, 300.0),
+            ),
+        ),
+        (
+            "GoToDefendPoint",
+            facts(
+                robot(-955.0, -600.0, 0.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                near_ball(50.0, 0.0),
+            ),
+        ),
+        (
+            "RotateToDefendPoint",
+            facts(
+                robot(-955.0, -600.0, 90.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                near_ball(50.0, 0.0),
+            ),
+        ),
+        (
+            "FaceBall",
+            facts(
+                robot(-955.0, 50.0, 90.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                near_ball(50.0, 0.0),
+            ),
+        ),
+        (
+            "Wiggle",
+            facts(
+                robot(-955.0, 0.0, 0.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                near_ball(50.0, 0.0),
+            ),
+        ),
+        (
+            "OpenGrabbers",
+            Facts {
+                grabbers_open: false,
+                ..facts(
+                    robot(-955.0, 0.0, 0.0),
+                    Some((0.0, 0.0, 0.0, 0.0)),
+                    near_ball(50.0, 0.0),
+                )
+            },
+        ),
+    ];
+    for (action, f) in rows {
+        assert_eq!(
+            goal_and_action(Role::Defender, &f),
+            pair("Defend", action),
+            "{action}"
+        );
+    }
+    // What they send.
+    let f = facts(
+        robot(-955.0, -600.0, 0.0),
+        Some((0.0, 0.0, 0.0, 0.0)),
+        near_ball(50.0, 0.0),
+    );
+    assert_eq!(
+        choice(Role::Defender, &f).2,
+        vec![Instruction::Strait(-600)],
+        "600 mm to the left, onto the point"
+    );
+    let f = facts(
+        robot(-1000.0, 0.0, 0.0),
+        Some((-900.0, 0.0, 0.0, 0.0)),
+        near_ball(-880.0, 0.0),
+    );
+    assert_eq!(
+        choice(Role::Defender, &f).2,
+        vec![Instruction::GrabberClose]
+    );
+}
+
+#[test]
+fn appendix_d2_and_d3_rows() {
+    let mut f = facts(
+        robot(-1000.0, 0.0, 0.0),
+        Some((-920.0, 0.0, 0.0, 0.0)),
+        vec![],
+    );
+    f.has_ball = true;
+    f.grabbers_open = false;
+    let (_, action, sent) = choice(Role::Defender, &f);
+    assert_eq!(action.as_deref(), Some("PassAction"));
+    assert!(
+        matches!(sent[..], [Instruction::Spin(_), Instruction::Kick(100)]),
+        "{sent:?}"
+    );
+    // GetBall: we are nearest, the ball is not coming at our goal.
+    let far = vec![robot(1200.0, 0.0, 180.0)];
+    let rows: Vec<(&str, Facts)> = vec![
+        (
+            "GrabBall",
+            facts(
+                robot(-300.0, 0.0, 0.0),
+                Some((-200.0, 0.0, 0.0, 0.0)),
+                far.clone(),
+            ),
+        ),
+        (
+            "GoToStaticBall",
+            facts(
+                robot(-600.0, 0.0, 0.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                far.clone(),
+            ),
+        ),
+        (
+            "TurnToCatchPoint",
+            facts(
+                robot(-600.0, 0.0, 90.0),
+                Some((0.0, 0.0, 0.0, 0.0)),
+                far.clone(),
+            ),
+        ),
+        (
+            "OpenGrabbers",
+            Facts {
+                grabbers_open: false,
+                ..facts(robot(-600.0, 0.0, 90.0), Some((0.0, 0.0, 0.0, 0.0)), far)
+            },
+        ),
+    ];
+    for (action, f) in rows {
+        assert_eq!(
+            goal_and_action(Role::Defender, &f),
+            pair("GetBall", action),
+            "{action}"
+        );
+    }
+}
+
+#[test]
+fn turning_to_a_catch_point_then_moving_onto_it() {
+    let p = game();
+    let f = facts(
+        robot(-600.0, 0.0, 90.0),
+        Some((0.0, 0.0, 0.0, 0.0)),
+        vec![robot(1200.0, 0.0, 180.0)],
+    );
+    let mut memory = Memory::new(&p);
+    let d = decide(&p, Role::Defender, &f, &mut memory);
+    // Tangent points from (-600, 0) to the 150 mm circle face the ball at
+    // +-75.5 degrees; from 90 the nearer is +75.5: a 14.5 degree clockwise
+    // turn (SPIN is clockwise positive), then 581 mm sideways.
+    let [Instruction::Spin(spin), Instruction::Strait(s)] = d.instructions[..] else {
+        panic!("{:?}", d.instructions)
+    };
+    assert!((spin - 869).abs() <= 2, "{spin}");
+    assert!((s.abs() - 581).abs() <= 2, "{s}");
+    // An overshoot: the robot went 120 mm too far; it moves back to the same point.
+    let (point, _) = memory.catch_point.unwrap();
+    let face = (DVec2::ZERO - point).to_angle();
+    let beyond = point + tractor_crab::plan::geometry::right_of(face) * 120.0;
+    let f2 = Facts {
+        me: RobotFacts {
+            at: beyond,
+            heading: face,
+        },
+        ..f
+    };
+    let d2 = decide(&p, Role::Defender, &f2, &mut memory);
+    assert_eq!(d2.instructions, vec![Instruction::Strait(-120)]);
+}
+
+// ---- In the ECS, Time stepped by hand. ----
+
+#[derive(Resource, Default)]
+struct Sent(Vec<(f64, Vec<Instruction>)>);
+
+fn record(
+    time: Res<bevy_time::Time>,
+    mut msgs: MessageReader<SendInstructions>,
+    mut sent: ResMut<Sent>,
+) {
+    for m in msgs.read() {
+        sent.0
+            .push((time.elapsed_secs_f64(), m.instructions.clone()));
+    }
+}
+
+fn match_app(plan_path: Option<std::path::PathBuf>) -> bevy_app::App {
+    let mut app = headless_app(Duration::from_millis(40));
+    let plan = plan::load(plan_path.as_deref().unwrap_or(Path::new("plans/game.ron")))
+        .unwrap()
+        .0;
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            color: TeamColor::Blue,
+            goal: Side::Left,
+            pitch: Pitch::built_in(0).unwrap(),
+            params: WorldParams {
+                vision_delay: 0.0,
+                ..WorldParams::default()
+            },
+            radios: Radios::default(),
+            plan: Some(ActivePlan::new(plan, plan_path)),
+        },
+    );
+    app.init_resource::<Sent>().add_systems(
+        bevy_app::PostUpdate,
+        record.after(tractor_crab::app::ControlSystems::Transmit),
+    );
+    app.world_mut()
+        .write_message(tractor_crab::world::SetGameState(
+            tractor_crab::world::GameState::Normal,
+        ));
+    app.update();
+    app
+}
+
+fn see(app: &mut bevy_app::App, ball: DVec2, defender: (DVec2, f64)) {
+    let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64() + 0.04;
+    // Plates are seen through parallax; give the position they appear at.
+    let pitch = app.world().resource::<Pitch>().clone();
+    let k = (pitch.spec.camera.height - pitch.spec.camera.plate_height) / pitch.spec.camera.height;
+    let seen_at = |p: DVec2| pitch.nadir + (p - pitch.nadir) / k;
+    app.world_mut().write_message(Detections {
+        captured_at: t,
+        ball: Some(BallDetection {
+            px: DVec2::ZERO,
+            mm: ball,
+        }),
+        robots: vec![
+            RobotDetection {
+                team: TeamColor::Blue,
+                plate: PlateColor::Green,
+                px: DVec2::ZERO,
+                mm: seen_at(defender.0),
+                heading: defender.1,
+            },
+            RobotDetection {
+                team: TeamColor::Yellow,
+                plate: PlateColor::Green,
+                px: DVec2::ZERO,
+                mm: seen_at(DVec2::new(1000.0, 500.0)),
+                heading: 3.0,
+            },
+        ],
+    });
+    app.update();
+}
+
+#[test]
+fn decisions_wait_for_the_first_delay_then_follow_each_actions_delay() {
+    let mut app = match_app(None);
+    // Far from the ball (no interrupt), at the defending point, facing it: Wiggle, 1 s apart.
+    for _ in 0..200 {
+        see(
+            &mut app,
+            DVec2::new(200.0, 0.0),
+            (DVec2::new(-955.0, 0.0), 0.0),
+        );
+    }
+    let sent = &app.world().resource::<Sent>().0;
+    assert!(sent.len() >= 3, "{sent:?}");
+    assert!(
+        (sent[0].0 - 4.04).abs() < 0.05,
+        "first decision after 4 s: {}",
+        sent[0].0
+    );
+    for w in sent.windows(2) {
+        assert!(
+            (w[1].0 - w[0].0 - 1.0).abs() < 0.05,
+            "wiggles 1 s apart: {sent:?}"
+        );
+    }
+    assert!(matches!(sent[0].1[..], [Instruction::Strait(_)]));
+}
+
+fn last_decision(app: &mut bevy_app::App) -> Option<f64> {
+    let world = app.world_mut();
+    world
+        .query::<(&tractor_crab::world::Controlled, &Planner)>()
+        .iter(world)
+        .find(|(c, _)| c.link == tractor_crab::protocol::Address::Defender)
+        .and_then(|(_, p)| p.last_decision_at)
+}
+
+#[test]
+fn a_ball_coming_at_our_goal_interrupts_but_not_more_than_every_2_s() {
+    let mut app = match_app(None);
+    // Our defender goes for a still ball in our half: a turn and a long
+    // sideways move, so its next decision is more than 2 s away.
+    let me = (DVec2::new(-600.0, -700.0), 90f64.to_radians());
+    let mut decisions = Vec::new();
+    let mut ball = DVec2::new(-200.0, 0.0);
+    let mut kicked_at = None;
+    for _ in 0..250 {
+        let now = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
+        if let (Some(first), None) = (decisions.first().copied(), kicked_at)
+            && now >= first + 1.0
+        {
+            kicked_at = Some(now);
+        }
+        if kicked_at.is_some() {
+            ball.x -= 300.0 * 0.04; // rolling at our goal, 300 mm/s
+        }
+        see(&mut app, ball, me);
+        if let Some(t) = last_decision(&mut app)
+            && decisions.last() != Some(&t)
+        {
+            decisions.push(t);
+        }
+        if decisions.len() >= 2 {
+            break;
+        }
+    }
+    let (first, second) = (decisions[0], decisions[1]);
+    let planned = {
+        let p = game();
+        let f = facts(
+            RobotFacts {
+                at: me.0,
+                heading: me.1,
+            },
+            Some((-200.0, 0.0, 0.0, 0.0)),
+            vec![],
+        );
+        decide(&p, Role::Defender, &f, &mut Memory::new(&p))
+            .explanation
+            .delay
+    };
+    assert!(planned > 2.5, "the GetBall move is long: {planned}");
+    // Interrupted once the 2 s limit allowed, well before the planned delay.
+    assert!(
+        second - first >= 2.0 - 1e-9 && second - first < 2.1,
+        "{decisions:?}"
+    );
+    assert!(second - first < planned);
+}
+
+#[test]
+fn a_changed_plan_is_swapped_in_and_a_broken_one_keeps_the_old() {
+    let dir = std::env::temp_dir().join(format!("crab-reload-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.ron");
+    let original = std::fs::read_to_string("plans/defend_drill.ron").unwrap();
+    std::fs::write(&path, &original).unwrap();
+    let mut app = match_app(Some(path.clone()));
+    let radius = |app: &bevy_app::App| {
+        app.world()
+            .resource::<ActivePlan>()
+            .plan
+            .param("defend_radius")
+    };
+    assert_eq!(radius(&app), 500.0);
+    // Make sure the modification time moves on.
+    std::thread::sleep(Duration::from_millis(20));
+    std::fs::write(
+        &path,
+        original.replace("\"defend_radius\": Mm(500)", "\"defend_radius\": Mm(600)"),
+    )
+    .unwrap();
+    for _ in 0..20 {
+        app.update();
+    }
+    assert_eq!(radius(&app), 600.0, "reloaded");
+    std::thread::sleep(Duration::from_millis(20));
+    std::fs::write(&path, original.replace("action: Wiggle", "action: Wigle")).unwrap();
+    for _ in 0..20 {
+        app.update();
+    }
+    let active = app.world().resource::<ActivePlan>();
+    assert_eq!(
+        active.plan.param("defend_radius"),
+        600.0,
+        "the old plan stays"
+    );
+    let err = active.last_error.clone().unwrap();
+    assert!(
+        err.contains("plan.ron:") && err.contains("did you mean `Wiggle`"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    // Planners were attached to our two robots.
+    let world = app.world_mut();
+    assert_eq!(world.query::<&Planner>().iter(world).count(), 2);
+}
+
+#[test]
+fn crab_explain_prints_each_robots_decision() {
+    let crab = env!("CARGO_BIN_EXE_crab");
+    let o = Command::new(crab)
+        .args([
+            "explain",
+            "--plan",
+            "game",
+            "--scene",
+            "tests/scenes/defend_shot.ron",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.starts_with("Defender: goal Defend (rule 9, plans/game.ron line 47)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("GrabBall             skipped: CanCatchBall"),
+        "{out}"
+    );
+    assert!(out.contains("RotateToDefendPoint  taken"), "{out}");
+    assert!(out.contains("Attacker: goal Support"), "{out}");
+    let o = Command::new(crab)
+        .args([
+            "explain",
+            "--plan",
+            "game",
+            "--scene",
+            "tests/scenes/pass.ron",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v[0]["goal"], "Pass");
+    assert_eq!(v[0]["action"], "PassAction");
+    assert!(v[0]["instructions"].as_str().unwrap().ends_with("KICK 100"));
+    let o = Command::new(crab)
+        .args(["explain", "--plan", "game", "--scene", "Cargo.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("Cargo.toml:1:"));
+}
