@@ -53,8 +53,8 @@ run: deps
 	printf '%s\r\n' "$$line" > "$$(head -n 1 target/robot.path)"; \
 	sleep 4; kill $$pid; wait $$pid 2>/dev/null || true; \
 	cat target/robot.log
-	@echo "==> crab --color blue --goal left --pitch 0, with operator commands on its standard input"
-	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --color blue --goal left --pitch 0
+	@echo "==> crab --plan game --color blue --goal left --pitch 0, with operator commands on its standard input"
+	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --plan game --color blue --goal left --pitch 0
 
 test: deps toolchain
 	$(CARGO) fmt --check
