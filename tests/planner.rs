@@ -59,6 +59,19 @@ fn goal_and_action(role: Role, f: &Facts) -> (String, String) {
     (g, a.unwrap_or_default())
 }
 
+/// Our defender holding the ball just in front of it.
+fn holding_ball() -> Facts {
+    Facts {
+        has_ball: true,
+        grabbers_open: false,
+        ..facts(
+            robot(-1000.0, 0.0, 0.0),
+            Some((-920.0, 0.0, 0.0, 0.0)),
+            vec![],
+        )
+    }
+}
+
 fn pair(g: &str, a: &str) -> (String, String) {
     (g.to_string(), a.to_string())
 }
@@ -66,13 +79,7 @@ fn pair(g: &str, a: &str) -> (String, String) {
 #[test]
 fn figure_3_goal_selection_for_the_defender() {
     // Holding the ball: pass.
-    let mut f = facts(
-        robot(-1000.0, 0.0, 0.0),
-        Some((-920.0, 0.0, 0.0, 0.0)),
-        vec![],
-    );
-    f.has_ball = true;
-    f.grabbers_open = false;
+    let f = holding_ball();
     assert_eq!(
         goal_and_action(Role::Defender, &f),
         pair("Pass", "PassAction")
@@ -234,13 +241,7 @@ fn appendix_d1_defend_rows() {
 
 #[test]
 fn appendix_d2_and_d3_rows() {
-    let mut f = facts(
-        robot(-1000.0, 0.0, 0.0),
-        Some((-920.0, 0.0, 0.0, 0.0)),
-        vec![],
-    );
-    f.has_ball = true;
-    f.grabbers_open = false;
+    let f = holding_ball();
     let (_, action, sent) = choice(Role::Defender, &f);
     assert_eq!(action.as_deref(), Some("PassAction"));
     assert!(
