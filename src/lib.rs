@@ -11,6 +11,7 @@
 //! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
 //! - [`app`]: the control stages and how the App is built;
 //! - [`world`]: entities, smoothing, frames and game state;
+//! - [`vision`]: the OpenCV pipeline and synthetic frames;
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`assets`]: loading RON asset files with file:line:column errors;
@@ -25,4 +26,5 @@ pub mod logging;
 pub mod plan;
 pub mod protocol;
 pub mod suggest;
+pub mod vision;
 pub mod world;

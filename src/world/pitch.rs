@@ -119,6 +119,9 @@ pub struct PitchSpec {
     pub hsv: HsvRanges,
     /// The pitch polygon in image pixels.
     pub crop: Vec<(f64, f64)>,
+    /// Marker sizes and filter settings of the vision pipeline.
+    #[serde(default)]
+    pub vision: crate::vision::params::VisionParams,
 }
 
 /// The pitch in use: its spec and what follows from it.

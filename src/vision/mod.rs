@@ -1,0 +1,27 @@
+//! Vision on OpenCV (spec section 6): frames in, `Detections` out.
+//!
+//! - [`params`]: marker sizes and filter settings, part of the pitch file;
+//! - [`lens`]: the distortion model and remap tables;
+//! - [`pipeline`]: undistort, blur, crop, HSV thresholds, contours, plates, ball;
+//! - [`render`]: synthetic frames of plates and ball on a background.
+
+pub mod lens;
+pub mod params;
+pub mod pipeline;
+pub mod render;
+
+use thiserror::Error;
+
+/// What can go wrong in vision.
+#[derive(Debug, Error)]
+pub enum VisionError {
+    /// OpenCV refused something.
+    #[error("OpenCV: {0}")]
+    OpenCv(#[from] opencv::Error),
+    /// A frame the pipeline cannot use.
+    #[error("unusable frame: {0}")]
+    Frame(String),
+    /// A frame source that cannot be opened or read.
+    #[error("{0}")]
+    Source(String),
+}

@@ -1,0 +1,342 @@
+//! The detection pipeline (spec section 6): undistort, blur, crop, HSV,
+//! thresholds, contours, size and shape filters, plates and ball.
+//!
+//! Plates: a team-colour centre dot (blue or yellow) with the corner dots
+//! (green or pink) around it; the majority corner colour names the robot;
+//! the odd dot sits at the plate's back-left corner, so the heading is the
+//! direction from it to the centre turned `heading_offset` (45) degrees
+//! counter-clockwise. Ball: a red blob of plausible size and roundness that
+//! is not on a plate. Positions: `px` in the input frame (the undistorted
+//! centroid mapped back through the lens), `mm` in the pitch frame.
+
+use glam::DVec2;
+use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
+use opencv::imgproc;
+use opencv::prelude::*;
+
+use super::VisionError;
+use super::lens::Lens;
+use super::render::Marker;
+use crate::world::pitch::HsvRange;
+use crate::world::{BallDetection, Pitch, PlateColor, RobotDetection, TeamColor};
+
+/// A coloured blob in the undistorted image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blob {
+    /// Its colour.
+    pub colour: Marker,
+    /// Centroid, undistorted pixels.
+    pub at: DVec2,
+    /// Area, pixels.
+    pub area: f64,
+    /// Radius of the enclosing circle, pixels.
+    pub radius: f64,
+}
+
+/// What one frame showed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FrameDetections {
+    /// The ball, if found.
+    pub ball: Option<BallDetection>,
+    /// The plates found.
+    pub robots: Vec<RobotDetection>,
+}
+
+/// The pipeline for one pitch, with its undistortion maps and crop mask
+/// computed once.
+pub struct Pipeline {
+    pitch: Pitch,
+    lens: Lens,
+    maps: (Mat, Mat),
+    crop: Mat,
+    // Scratch images, reused between frames.
+    undistorted: Mat,
+    blurred: Mat,
+    hsv: Mat,
+    mask: Mat,
+}
+
+fn in_range(hsv: &Mat, range: HsvRange, crop: &Mat, out: &mut Mat) -> Result<(), VisionError> {
+    let ((h0, s0, v0), (h1, s1, v1)) = range;
+    let lo = |h: u16| Scalar::new(f64::from(h), f64::from(s0), f64::from(v0), 0.0);
+    let hi = |h: u16| Scalar::new(f64::from(h), f64::from(s1), f64::from(v1), 0.0);
+    let mut m = Mat::default();
+    if h1 > 180 {
+        // Red wraps around 180: [h0, 180] and [0, h1 - 180].
+        let (mut a, mut b) = (Mat::default(), Mat::default());
+        core::in_range(hsv, &lo(h0), &hi(180), &mut a)?;
+        core::in_range(hsv, &lo(0), &hi(h1 - 180), &mut b)?;
+        core::bitwise_or(&a, &b, &mut m, &core::no_array())?;
+    } else {
+        core::in_range(hsv, &lo(h0), &hi(h1), &mut m)?;
+    }
+    core::bitwise_and(&m, crop, out, &core::no_array())?;
+    Ok(())
+}
+
+impl Pipeline {
+    /// Set up for a pitch and frames of its image size.
+    pub fn new(pitch: &Pitch) -> Result<Pipeline, VisionError> {
+        let lens = Lens {
+            camera: pitch.spec.camera,
+        };
+        let size = Size::new(
+            pitch.spec.image.width as i32,
+            pitch.spec.image.height as i32,
+        );
+        let maps = lens.undistort_maps(size)?;
+        let mut crop = Mat::new_size_with_default(size, core::CV_8UC1, Scalar::all(0.0))?;
+        let polygon: Vector<Point> = pitch
+            .spec
+            .crop
+            .iter()
+            .map(|&(x, y)| Point::new(x.round() as i32, y.round() as i32))
+            .collect();
+        imgproc::fill_poly(
+            &mut crop,
+            &Vector::<Vector<Point>>::from_iter([polygon]),
+            Scalar::all(255.0),
+            imgproc::LINE_8,
+            0,
+            Point::new(0, 0),
+        )?;
+        Ok(Pipeline {
+            pitch: pitch.clone(),
+            lens,
+            maps,
+            crop,
+            undistorted: Mat::default(),
+            blurred: Mat::default(),
+            hsv: Mat::default(),
+            mask: Mat::default(),
+        })
+    }
+
+    /// Blobs of one colour in the current HSV image.
+    fn blobs(&mut self, colour: Marker) -> Result<Vec<Blob>, VisionError> {
+        let hsv = self.pitch.spec.hsv;
+        let range = match colour {
+            Marker::Red => hsv.red,
+            Marker::Yellow => hsv.yellow,
+            Marker::Blue => hsv.blue,
+            Marker::Green => hsv.green,
+            Marker::Pink => hsv.pink,
+        };
+        in_range(&self.hsv, range, &self.crop, &mut self.mask)?;
+        let mut contours: Vector<Vector<Point>> = Vector::new();
+        imgproc::find_contours(
+            &self.mask,
+            &mut contours,
+            imgproc::RETR_EXTERNAL,
+            imgproc::CHAIN_APPROX_NONE,
+            Point::new(0, 0),
+        )?;
+        let mut out = Vec::new();
+        for c in contours.iter() {
+            // Area from the filled region (contour area undercounts tiny blobs).
+            let rect = imgproc::bounding_rect(&c)?;
+            let roi = Mat::roi(&self.mask, rect)?;
+            let m = imgproc::moments(&roi, true)?;
+            if m.m00 <= 0.0 {
+                continue;
+            }
+            let at = DVec2::new(
+                f64::from(rect.x) + m.m10 / m.m00,
+                f64::from(rect.y) + m.m01 / m.m00,
+            );
+            let (mut centre, mut radius) = (core::Point2f::default(), 0f32);
+            imgproc::min_enclosing_circle(&c, &mut centre, &mut radius)?;
+            out.push(Blob {
+                colour,
+                at,
+                area: m.m00,
+                radius: f64::from(radius) + 0.5,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Expected blob area in pixels for a marker of `diameter` mm, with the
+    /// tolerance both ways (and slack for blur and pixel edges).
+    fn area_range(&self, diameter: f64) -> (f64, f64) {
+        let v = self.pitch.spec.vision;
+        let r = diameter / 2.0 / v.mm_per_px;
+        let lo = std::f64::consts::PI * (r * (1.0 - v.size_tolerance)).powi(2) * 0.2;
+        let hi = std::f64::consts::PI * (r * (1.0 + v.size_tolerance)).powi(2) * 1.6 + 4.0;
+        (lo, hi)
+    }
+
+    /// Undistorted pixel to pitch mm, and to a detection's input-frame pixel.
+    fn coordinates(&self, at: DVec2) -> (DVec2, DVec2) {
+        (self.lens.distort(at), self.pitch.to_pitch.apply(at))
+    }
+
+    /// Run the pipeline on one BGR frame.
+    pub fn process(&mut self, frame: &Mat) -> Result<FrameDetections, VisionError> {
+        let want = Size::new(
+            self.pitch.spec.image.width as i32,
+            self.pitch.spec.image.height as i32,
+        );
+        if frame.size()? != want || frame.typ() != core::CV_8UC3 {
+            return Err(VisionError::Frame(format!(
+                "a {}x{} frame of type {}; the pitch wants {}x{} BGR",
+                frame.cols(),
+                frame.rows(),
+                frame.typ(),
+                want.width,
+                want.height
+            )));
+        }
+        imgproc::remap(
+            frame,
+            &mut self.undistorted,
+            &self.maps.0,
+            &self.maps.1,
+            imgproc::INTER_LINEAR,
+            core::BORDER_CONSTANT,
+            Scalar::all(0.0),
+        )?;
+        let k = self.pitch.spec.vision.blur.max(1) | 1;
+        imgproc::gaussian_blur(
+            &self.undistorted,
+            &mut self.blurred,
+            Size::new(k, k),
+            0.0,
+            0.0,
+            core::BORDER_DEFAULT,
+        )?;
+        imgproc::cvt_color(&self.blurred, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
+        let v = self.pitch.spec.vision;
+        let (c_lo, c_hi) = self.area_range(v.centre_dot);
+        let (d_lo, d_hi) = self.area_range(v.corner_dot);
+        let (b_lo, b_hi) = self.area_range(v.ball);
+        let mut corners = self.blobs(Marker::Green)?;
+        corners.extend(self.blobs(Marker::Pink)?);
+        corners.retain(|b| (d_lo..=d_hi).contains(&b.area));
+        let mut robots = Vec::new();
+        let mut plates = Vec::new();
+        for team in [TeamColor::Blue, TeamColor::Yellow] {
+            for centre in self.blobs(team.into())? {
+                if !(c_lo..=c_hi).contains(&centre.area) {
+                    continue;
+                }
+                if let Some(r) = self.plate(team, &centre, &corners) {
+                    plates.push((centre.at, centre.area, r));
+                }
+            }
+        }
+        // One robot per team and plate colour: of look-alikes, the one whose
+        // centre dot has the expected size.
+        let expected = std::f64::consts::PI * (v.centre_dot / 2.0 / v.mm_per_px).powi(2);
+        plates.sort_by(|a, b| (a.1 - expected).abs().total_cmp(&(b.1 - expected).abs()));
+        for (_, _, r) in &plates {
+            if !robots
+                .iter()
+                .any(|k: &RobotDetection| k.team == r.team && k.plate == r.plate)
+            {
+                robots.push(*r);
+            }
+        }
+        let plates: Vec<DVec2> = plates.iter().map(|p| p.0).collect();
+        let plate_px = v.plate / v.mm_per_px;
+        let mut ball = None;
+        let mut best = 0.0;
+        for b in self.blobs(Marker::Red)? {
+            let round = b.area / (std::f64::consts::PI * b.radius * b.radius);
+            let on_plate = plates
+                .iter()
+                .any(|p| (*p - b.at).length() < plate_px * 0.75);
+            if (b_lo..=b_hi).contains(&b.area)
+                && round >= v.ball_roundness
+                && !on_plate
+                && b.area > best
+            {
+                best = b.area;
+                let (px, mm) = self.coordinates(b.at);
+                ball = Some(BallDetection { px, mm });
+            }
+        }
+        Ok(FrameDetections { ball, robots })
+    }
+
+    /// A plate around `centre`, if its corner dots are there.
+    fn plate(&self, team: TeamColor, centre: &Blob, corners: &[Blob]) -> Option<RobotDetection> {
+        let v = self.pitch.spec.vision;
+        let expected = v.corner_offset * std::f64::consts::SQRT_2 / v.mm_per_px;
+        let (lo, hi) = (
+            expected * (1.0 - v.size_tolerance) - 1.5,
+            expected * (1.0 + v.size_tolerance) + 1.5,
+        );
+        let mut around: Vec<&Blob> = corners
+            .iter()
+            .filter(|b| (lo..=hi).contains(&(b.at - centre.at).length()))
+            .collect();
+        if around.len() < 3 {
+            return None;
+        }
+        // The four nearest to the expected distance.
+        around.sort_by(|a, b| {
+            let da = ((a.at - centre.at).length() - expected).abs();
+            let db = ((b.at - centre.at).length() - expected).abs();
+            da.total_cmp(&db)
+        });
+        around.truncate(4);
+        // The dots must sit at the corners of a square around the centre:
+        // their angles, times four, agree (mean resultant length near 1).
+        let sum = around.iter().fold(DVec2::ZERO, |acc, b| {
+            let d = b.at - centre.at;
+            let a = 4.0 * d.y.atan2(d.x);
+            acc + DVec2::new(a.cos(), a.sin())
+        });
+        if sum.length() / (around.len() as f64) < 0.85 {
+            return None;
+        }
+        // And on a black plate: halfway between the centre and the middle of
+        // each side (between two corner dots, away from every dot) it is dark.
+        let mut by_angle: Vec<DVec2> = around.iter().map(|b| b.at - centre.at).collect();
+        by_angle.sort_by(|a, b| a.y.atan2(a.x).total_cmp(&b.y.atan2(b.x)));
+        let dark = (0..by_angle.len())
+            .filter(|&i| {
+                let side = (by_angle[i] + by_angle[(i + 1) % by_angle.len()]) / 2.0;
+                let probe = centre.at + side * 0.8;
+                let (x, y) = (probe.x.round() as i32, probe.y.round() as i32);
+                self.hsv
+                    .at_2d::<core::Vec3b>(y, x)
+                    .is_ok_and(|p| p[2] < 110)
+            })
+            .count();
+        if dark < 2 {
+            return None;
+        }
+        let green = around.iter().filter(|b| b.colour == Marker::Green).count();
+        let pink = around.len() - green;
+        let (plate, majority) = if green >= pink {
+            (PlateColor::Green, Marker::Green)
+        } else {
+            (PlateColor::Pink, Marker::Pink)
+        };
+        let odd_at = match around
+            .iter()
+            .filter(|b| b.colour != majority)
+            .collect::<Vec<_>>()[..]
+        {
+            [odd] => odd.at,
+            // Three of one colour and the odd one unseen: it is the fourth
+            // corner of the square (the four corners sum to four centres).
+            [] if around.len() == 3 => centre.at * 4.0 - around.iter().map(|b| b.at).sum::<DVec2>(),
+            _ => return None,
+        };
+        let (px, mm) = self.coordinates(centre.at);
+        let odd_mm = self.pitch.to_pitch.apply(odd_at);
+        let d = mm - odd_mm;
+        let heading =
+            crate::world::geometry::wrap_angle(d.y.atan2(d.x) + v.heading_offset.to_radians());
+        Some(RobotDetection {
+            team,
+            plate,
+            px,
+            mm,
+            heading,
+        })
+    }
+}
