@@ -67,7 +67,7 @@ test: deps toolchain
 
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
-	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan
+	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision
 
 clean:
 	$(CARGO) clean

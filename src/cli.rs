@@ -11,6 +11,7 @@ mod plans;
 mod radio;
 mod robot;
 mod setup;
+mod vision;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -90,6 +91,8 @@ pub enum Command {
     Check(plans::CheckArgs),
     /// Explain one decision of a plan in a scene.
     Explain(plans::ExplainArgs),
+    /// Run the vision pipeline on a camera, video or images and print the detections.
+    Vision(vision::VisionArgs),
 }
 
 /// A log level of the spec's `-l` list.
@@ -309,6 +312,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Radio(cmd)) => setup::run(cmd),
         Some(Command::Check(args)) => plans::check(args),
         Some(Command::Explain(args)) => plans::explain(args),
+        Some(Command::Vision(args)) => vision::run(args),
         None => {
             let config = MatchConfig::resolve(&cli)?;
             let plan = match &config.plan {

@@ -186,3 +186,118 @@ fn a_frame_of_the_wrong_size_is_refused() {
     .unwrap();
     assert!(p.process(&small).unwrap_err().to_string().contains("10x10"));
 }
+
+fn drawing_one() -> Drawing {
+    Drawing {
+        ball: Some((DVec2::new(300.0, -200.0), 1.0)),
+        robots: vec![DrawnRobot {
+            team: TeamColor::Yellow,
+            plate: PlateColor::Green,
+            at: DVec2::new(-500.0, 300.0),
+            heading: 2.0,
+            scale: 1.0,
+        }],
+    }
+}
+
+#[test]
+fn a_video_written_with_opencv_reads_back_through_the_video_source() {
+    use opencv::videoio::{VideoWriter, VideoWriterTrait};
+    let pitch = Pitch::built_in(0).unwrap();
+    let renderer = Renderer::new(&pitch, None).unwrap();
+    let dir = std::env::temp_dir().join(format!("crab-video-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("clip.avi");
+    let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').unwrap();
+    let mut writer =
+        VideoWriter::new(&path, fourcc, 25.0, opencv::core::Size::new(640, 480), true).unwrap();
+    assert!(writer.is_opened().unwrap());
+    for i in 0..5 {
+        writer
+            .write(&renderer.render(&drawing_one(), i).unwrap())
+            .unwrap();
+    }
+    writer.release().unwrap();
+    let mut source =
+        tractor_crab::vision::source::open(&path.to_string_lossy(), &pitch.spec.capture, false)
+            .unwrap();
+    let mut pipeline = Pipeline::new(&pitch).unwrap();
+    let mut frames = 0;
+    while let Some(frame) = source.next_frame().unwrap() {
+        let seen = pipeline.process(&frame).unwrap();
+        assert_eq!(seen.robots.len(), 1, "frame {frames}");
+        assert!(seen.ball.is_some());
+        frames += 1;
+    }
+    assert_eq!(frames, 5);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn crab_vision_prints_one_json_object_a_frame() {
+    let pitch = Pitch::built_in(0).unwrap();
+    let renderer = Renderer::new(&pitch, None).unwrap();
+    let dir = std::env::temp_dir().join(format!("crab-vision-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for i in 0..3 {
+        let f = renderer.render(&drawing_one(), i).unwrap();
+        opencv::imgcodecs::imwrite(
+            &dir.join(format!("f{i}.png")),
+            &f,
+            &opencv::core::Vector::new(),
+        )
+        .unwrap();
+    }
+    let glob = dir.join("f*.png").to_string_lossy().into_owned();
+    let out_png = dir.join("annotated.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args([
+            "vision",
+            "--pitch",
+            "0",
+            "--source",
+            &glob,
+            "--json",
+            "--annotate",
+            &out_png.to_string_lossy(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    let r = &lines[2]["robots"][0];
+    assert_eq!(lines[2]["frame"], 2);
+    assert_eq!(
+        (r["team"].as_str(), r["plate"].as_str()),
+        (Some("yellow"), Some("green"))
+    );
+    assert!(
+        (r["heading_deg"].as_f64().unwrap() - 2f64.to_degrees()).abs() < 6.0,
+        "{r}"
+    );
+    let truth = renderer.pixel(DVec2::new(-500.0, 300.0));
+    assert!((r["px"][0].as_f64().unwrap() - truth.x).abs() < 2.0);
+    assert!((r["mm"][0].as_f64().unwrap() + 500.0).abs() < 15.0);
+    let ball = &lines[0]["ball"];
+    assert!(
+        (ball["mm"][1].as_f64().unwrap() + 200.0).abs() < 15.0,
+        "{ball}"
+    );
+    assert!(out_png.exists());
+    // --frames loops a short source.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["vision", "--source", &glob, "--frames", "7"])
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 7);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["vision", "--source", "/no/such.png"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

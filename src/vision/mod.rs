@@ -3,12 +3,16 @@
 //! - [`params`]: marker sizes and filter settings, part of the pitch file;
 //! - [`lens`]: the distortion model and remap tables;
 //! - [`pipeline`]: undistort, blur, crop, HSV thresholds, contours, plates, ball;
-//! - [`render`]: synthetic frames of plates and ball on a background.
+//! - [`render`]: synthetic frames of plates and ball on a background;
+//! - [`source`]: cameras, video files and images behind one trait;
+//! - [`annotate`]: the overlays of `crab vision --annotate`.
 
+pub mod annotate;
 pub mod lens;
 pub mod params;
 pub mod pipeline;
 pub mod render;
+pub mod source;
 
 use thiserror::Error;
 
