@@ -242,7 +242,7 @@ fn crab_vision_prints_one_json_object_a_frame() {
     for i in 0..3 {
         let f = renderer.render(&drawing_one(), i).unwrap();
         opencv::imgcodecs::imwrite(
-            &dir.join(format!("f{i}.png")),
+            dir.join(format!("f{i}.png")),
             &f,
             &opencv::core::Vector::new(),
         )
