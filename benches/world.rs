@@ -34,6 +34,7 @@ fn tick(c: &mut Criterion) {
             params: WorldParams::default(),
             radios,
             plan: None,
+            camera: None,
         },
     );
     app.update();

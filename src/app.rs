@@ -73,6 +73,8 @@ pub struct MatchSetup {
     pub radios: crate::comms::Radios,
     /// The plan, if the robots are to play (no plan: nothing is decided).
     pub plan: Option<crate::plan::plugin::ActivePlan>,
+    /// The camera or other frame source for vision (none: nothing is seen).
+    pub camera: Option<String>,
 }
 
 /// The plugins of a match, on any app: world model, radios and, given a
@@ -91,6 +93,9 @@ pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
     if let Some(plan) = setup.plan {
         app.insert_resource(plan)
             .add_plugins(crate::plan::plugin::PlanPlugin);
+    }
+    if let Some(source) = setup.camera {
+        app.add_plugins(crate::vision::plugin::VisionPlugin { source });
     }
 }
 

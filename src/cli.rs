@@ -63,6 +63,10 @@ pub struct Cli {
     #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
     pub pitch: Option<PitchRef>,
 
+    /// The camera for vision: 0 or /dev/video0, or a video file, an image or a glob of images (looped).
+    #[arg(long, value_name = "SRC")]
+    pub camera: Option<String>,
+
     /// World-model parameters (smoothing, timing) [default: the built-in assets/world.ron].
     #[arg(long, value_name = "FILE")]
     pub world: Option<PathBuf>,
@@ -356,9 +360,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let goal = config.goal.unwrap_or(Side::Left);
             println!(
                 "\ncontrol loop at {} ticks a second on {}; we are {color:?}, defending the {goal:?} goal.\n\
-                 Vision is not built yet, so nothing is seen and the planner has nothing to act on.\n{}",
+                 {}\n{}",
                 params.tick_rate,
                 pitch.spec.name,
+                match &cli.camera {
+                    Some(c) => format!("Vision reads {c}."),
+                    None => "No --camera: nothing is seen, so the planner has nothing to act on."
+                        .to_string(),
+                },
                 crate::world::operator::HELP
             );
             let setup = crate::app::MatchSetup {
@@ -368,6 +377,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 params,
                 radios,
                 plan,
+                camera: cli.camera.clone(),
             };
             let exit = crate::app::live_app(setup).run();
             Ok(if exit.is_success() {

@@ -358,6 +358,7 @@ fn match_app(plan_path: Option<std::path::PathBuf>) -> bevy_app::App {
             },
             radios: Radios::default(),
             plan: Some(ActivePlan::new(plan, plan_path)),
+            camera: None,
         },
     );
     app.init_resource::<Sent>().add_systems(
@@ -587,4 +588,41 @@ fn crab_explain_prints_each_robots_decision() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("Cargo.toml:1:"));
+}
+
+#[test]
+fn our_robot_brakes_when_the_world_goes_stale() {
+    let mut app = match_app(None);
+    for _ in 0..125 {
+        see(
+            &mut app,
+            DVec2::new(200.0, 0.0),
+            (DVec2::new(-955.0, 0.0), 0.0),
+        );
+    }
+    let last_seen = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
+    let before = app.world().resource::<Sent>().0.len();
+    // The camera stops: nothing more comes in.
+    for _ in 0..60 {
+        app.update();
+    }
+    let sent = &app.world().resource::<Sent>().0[before..];
+    let brakes: Vec<f64> = sent
+        .iter()
+        .filter(|(_, i)| i == &vec![Instruction::Brake(1000)])
+        .map(|(t, _)| *t)
+        .collect();
+    assert!(!brakes.is_empty(), "{sent:?}");
+    // The first brake comes once the robot is stale (0.3 s), and nothing
+    // but brakes is sent while it is not seen.
+    assert!(
+        brakes[0] - last_seen >= 0.3 - 1e-9 && brakes[0] - last_seen < 0.4,
+        "{brakes:?} after {last_seen}"
+    );
+    assert!(
+        sent.iter()
+            .all(|(t, i)| *t < last_seen + 0.3 || i == &vec![Instruction::Brake(1000)]),
+        "{sent:?}"
+    );
+    assert!(brakes.len() >= 2, "again every second: {brakes:?}");
 }

@@ -70,6 +70,8 @@ pub struct Planner {
     pub explanation: Option<Explanation>,
     /// Instructions decided but not yet sent.
     pub pending: Option<Vec<Instruction>>,
+    /// While the robot is not seen: when to brake again.
+    pub braked_until: f64,
 }
 
 /// What a robot believes about its grabbers (it does not sense them).
@@ -111,6 +113,7 @@ pub fn attach_planners(
                 last_decision_at: None,
                 explanation: None,
                 pending: None,
+                braked_until: f64::INFINITY,
             },
             Grabbers { open: true },
         ));
@@ -163,9 +166,19 @@ pub fn decide_actions(
         let Ok((_, _, pose, heading, tracking, _)) = robots.get(entity) else {
             continue;
         };
-        if !seen(tracking) {
+        // The world went stale for this robot (camera stopped, robot out of
+        // sight): brake, and keep braking every second until it is seen again.
+        if tracking.freshness != Freshness::Fresh {
+            let first = planner.braked_until == f64::INFINITY;
+            if tracking.freshness != Freshness::Unseen && (first || now >= planner.braked_until) {
+                tracing::debug!("{}: not seen; braking", controlled.link.name());
+                planner.pending = Some(vec![Instruction::Brake(1000)]);
+                planner.braked_until = now + 1.0;
+                planner.next_decision_at = now;
+            }
             continue;
         }
+        planner.braked_until = f64::INFINITY;
         let me = RobotFacts {
             at: pose.team,
             heading: heading.team,

@@ -5,12 +5,14 @@
 //! - [`pipeline`]: undistort, blur, crop, HSV thresholds, contours, plates, ball;
 //! - [`render`]: synthetic frames of plates and ball on a background;
 //! - [`source`]: cameras, video files and images behind one trait;
-//! - [`annotate`]: the overlays of `crab vision --annotate`.
+//! - [`annotate`]: the overlays of `crab vision --annotate`;
+//! - [`plugin`]: the vision thread of a live run and its `Ingest` system.
 
 pub mod annotate;
 pub mod lens;
 pub mod params;
 pub mod pipeline;
+pub mod plugin;
 pub mod render;
 pub mod source;
 
