@@ -8,7 +8,7 @@ CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CRAB := target/release/crab
 
-.PHONY: all deps toolchain run test bench clean
+.PHONY: all deps pydeps toolchain run test bench clean
 
 all: test
 
@@ -20,6 +20,12 @@ deps:
 		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y \
 			libopencv-dev clang libclang-dev pkg-config g++; \
 	fi
+
+# Python's OpenCV at Debian's version (4.6), for the test that checks our
+# camera calibration against OpenCV's own; the test skips without it.
+pydeps:
+	@python3 -c 'import cv2' 2>/dev/null || python3 -m pip install -q "opencv-python-headless==4.6.0.66" "numpy<2" \
+		|| echo "(no Python cv2: the calibration cross-check will be skipped)"
 
 # rustfmt and clippy, when the toolchain came without them.
 toolchain:
@@ -56,7 +62,7 @@ run: deps
 	@echo "==> crab --plan game --color blue --goal left --pitch 0, with operator commands on its standard input"
 	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --plan game --color blue --goal left --pitch 0
 
-test: deps toolchain
+test: deps toolchain pydeps
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets -- -D warnings
 	@mkdir -p target

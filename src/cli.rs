@@ -5,6 +5,7 @@
 //! clap's message); [`MatchConfig::resolve`] then checks what clap cannot
 //! (files that must exist) before anything runs, also exiting with status 2.
 
+mod calibrate;
 mod explain;
 mod packet;
 mod plans;
@@ -97,6 +98,9 @@ pub enum Command {
     Explain(plans::ExplainArgs),
     /// Run the vision pipeline on a camera, video or images and print the detections.
     Vision(vision::VisionArgs),
+    /// Calibrate the camera (chessboard) or the colour ranges (samples).
+    #[command(subcommand)]
+    Calibrate(calibrate::CalibrateCommand),
 }
 
 /// A log level of the spec's `-l` list.
@@ -317,6 +321,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Check(args)) => plans::check(args),
         Some(Command::Explain(args)) => plans::explain(args),
         Some(Command::Vision(args)) => vision::run(args),
+        Some(Command::Calibrate(cmd)) => calibrate::run(cmd),
         None => {
             let config = MatchConfig::resolve(&cli)?;
             let plan = match &config.plan {

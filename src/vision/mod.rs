@@ -6,9 +6,11 @@
 //! - [`render`]: synthetic frames of plates and ball on a background;
 //! - [`source`]: cameras, video files and images behind one trait;
 //! - [`annotate`]: the overlays of `crab vision --annotate`;
+//! - [`calibrate`]: chessboard intrinsics and HSV ranges from samples;
 //! - [`plugin`]: the vision thread of a live run and its `Ingest` system.
 
 pub mod annotate;
+pub mod calibrate;
 pub mod lens;
 pub mod params;
 pub mod pipeline;

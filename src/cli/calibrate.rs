@@ -1,0 +1,175 @@
+//! `crab calibrate camera` and `crab calibrate colours`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+
+use super::PitchRef;
+use crate::vision::{calibrate, source};
+
+/// The calibration subcommands.
+#[derive(Debug, Subcommand)]
+pub enum CalibrateCommand {
+    /// Camera intrinsics from chessboard images.
+    Camera(CameraArgs),
+    /// HSV ranges from samples of each colour on a frame.
+    Colours(ColourArgs),
+}
+
+/// Arguments of `crab calibrate camera`.
+#[derive(Debug, Args)]
+pub struct CameraArgs {
+    /// The chessboard images (a glob).
+    #[arg(long, value_name = "GLOB")]
+    pub images: String,
+    /// Inner corners, columns x rows.
+    #[arg(long, value_name = "CxR", default_value = "8x5", value_parser = parse_board)]
+    pub board: (i32, i32),
+    /// The side of one square, mm.
+    #[arg(long, value_name = "S", default_value_t = 25.0)]
+    pub square_mm: f64,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The pitch file to update with `--write`: 0, 1 or a path.
+    #[arg(long, value_name = "N", value_parser = PitchRef::parse)]
+    pub pitch: Option<PitchRef>,
+    /// Write the figures into the pitch file, keeping the rest of it.
+    #[arg(long, requires = "pitch")]
+    pub write: bool,
+}
+
+/// Arguments of `crab calibrate colours`.
+#[derive(Debug, Args)]
+pub struct ColourArgs {
+    /// The pitch: 0, 1 or a path.
+    #[arg(long, value_name = "N", value_parser = PitchRef::parse)]
+    pub pitch: PitchRef,
+    /// A still frame of the pitch with the markers on it.
+    #[arg(long, value_name = "IMG")]
+    pub frame: PathBuf,
+    /// A sample: COLOUR:X,Y (red, yellow, blue, green or pink), repeatable.
+    #[arg(long, value_name = "COLOUR:X,Y", required = true, value_parser = parse_sample)]
+    pub sample: Vec<(String, (i32, i32))>,
+    /// Write the ranges into the pitch file.
+    #[arg(long)]
+    pub write: bool,
+}
+
+fn parse_board(text: &str) -> Result<(i32, i32), String> {
+    let (c, r) = text
+        .split_once(['x', 'X'])
+        .ok_or("give the inner corners as CxR, e.g. 8x5")?;
+    match (c.parse::<i32>(), r.parse::<i32>()) {
+        (Ok(c), Ok(r)) if c >= 2 && r >= 2 => Ok((c, r)),
+        _ => Err(format!(
+            "`{text}` is no board size: give CxR with at least 2 each"
+        )),
+    }
+}
+
+fn parse_sample(text: &str) -> Result<(String, (i32, i32)), String> {
+    let (colour, at) = text
+        .split_once(':')
+        .ok_or("give COLOUR:X,Y, e.g. red:320,240")?;
+    let colour = colour.to_ascii_lowercase();
+    if !["red", "yellow", "blue", "green", "pink"].contains(&colour.as_str()) {
+        return Err(format!(
+            "`{colour}` is no marker colour: red, yellow, blue, green or pink"
+        ));
+    }
+    let (x, y) = at.split_once(',').ok_or("give the point as X,Y")?;
+    match (x.trim().parse(), y.trim().parse()) {
+        (Ok(x), Ok(y)) => Ok((colour, (x, y))),
+        _ => Err(format!("`{at}` is no pixel position")),
+    }
+}
+
+fn pitch_path(p: &PitchRef) -> PathBuf {
+    match p {
+        PitchRef::Builtin(n) => calibrate::pitch_file(*n),
+        PitchRef::File(f) => f.clone(),
+    }
+}
+
+/// Check and write a rewritten pitch file.
+fn write_pitch(path: &PathBuf, text: Option<String>) -> Result<()> {
+    let text =
+        text.with_context(|| format!("{}: the fields to update were not found", path.display()))?;
+    crate::world::Pitch::parse(&text, &path.display().to_string())?;
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// Run a calibration.
+pub fn run(cmd: &CalibrateCommand) -> Result<ExitCode> {
+    match cmd {
+        CalibrateCommand::Camera(args) => {
+            let images = source::expand(&args.images)?;
+            if images.is_empty() {
+                bail!("{}: no files match", args.images);
+            }
+            let inner = opencv::core::Size::new(args.board.0, args.board.1);
+            let i = calibrate::camera(&images, inner, args.square_mm)?;
+            if args.json {
+                println!("{}", serde_json::to_string(&i)?);
+            } else {
+                println!("{} of {} images show the board", i.used.len(), images.len());
+                println!(
+                    "fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}",
+                    i.fx, i.fy, i.cx, i.cy
+                );
+                let d = i.distortion;
+                println!(
+                    "distortion k1 {:.5}, k2 {:.5}, p1 {:.5}, p2 {:.5}, k3 {:.5}",
+                    d[0], d[1], d[2], d[3], d[4]
+                );
+                println!("RMS reprojection error {:.3} px", i.rms);
+                for m in &i.missed {
+                    println!("no board found in {}", m.display());
+                }
+            }
+            if args.write
+                && let Some(p) = &args.pitch
+            {
+                let path = pitch_path(p);
+                let text = crate::assets::read(&path)?;
+                write_pitch(&path, calibrate::rewrite_camera(&text, &i))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        CalibrateCommand::Colours(args) => {
+            let frame = opencv::imgcodecs::imread(&args.frame, opencv::imgcodecs::IMREAD_COLOR)?;
+            if opencv::prelude::MatTraitConst::empty(&frame) {
+                bail!("{}: not an image OpenCV can read", args.frame.display());
+            }
+            let path = pitch_path(&args.pitch);
+            let mut text = crate::assets::read(&path)?;
+            for colour in ["red", "yellow", "blue", "green", "pink"] {
+                let points: Vec<(i32, i32)> = args
+                    .sample
+                    .iter()
+                    .filter(|(c, _)| c == colour)
+                    .map(|(_, p)| *p)
+                    .collect();
+                if points.is_empty() {
+                    continue;
+                }
+                let range = calibrate::colour_range(&frame, &points)?;
+                println!("{colour}: {range:?}");
+                if args.write {
+                    text = calibrate::rewrite_colour(&text, colour, range).with_context(|| {
+                        format!("{}: no `{colour}` range to update", path.display())
+                    })?;
+                }
+            }
+            if args.write {
+                write_pitch(&path, Some(text))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
