@@ -29,8 +29,9 @@ fn background(file: &str) -> Option<Mat> {
     Some(m)
 }
 
-/// Random poses: up to four robots (distinct plates), a ball, apart from each other.
-fn random_drawing(rng: &mut fastrand::Rng, pitch: &Pitch) -> Drawing {
+/// Random poses: up to four robots (distinct plates), a ball, apart from
+/// each other, marker sizes within `span` of nominal (0.3: +-30%).
+fn random_drawing(rng: &mut fastrand::Rng, pitch: &Pitch, span: f64) -> Drawing {
     let (hl, hw) = (
         pitch.spec.length / 2.0 - 180.0,
         pitch.spec.width / 2.0 - 180.0,
@@ -56,11 +57,11 @@ fn random_drawing(rng: &mut fastrand::Rng, pitch: &Pitch) -> Drawing {
                 plate,
                 at: place(rng, 260.0),
                 heading: rng.f64() * std::f64::consts::TAU - std::f64::consts::PI,
-                scale: 0.75 + rng.f64() * 0.5,
+                scale: 1.0 - span + rng.f64() * 2.0 * span,
             });
         }
     }
-    let ball = (rng.f64() < 0.9).then(|| (place(rng, 200.0), 0.75 + rng.f64() * 0.5));
+    let ball = (rng.f64() < 0.9).then(|| (place(rng, 200.0), 1.0 - span + rng.f64() * 2.0 * span));
     Drawing { ball, robots }
 }
 
@@ -72,7 +73,7 @@ struct Score {
     worst_heading: f64,
 }
 
-fn score(pitch: &Pitch, background: Option<Mat>, seed: u64, n: usize) -> Score {
+fn score(pitch: &Pitch, background: Option<Mat>, seed: u64, n: usize, span: f64) -> Score {
     let renderer = Renderer::new(pitch, background).unwrap();
     let mut pipeline = Pipeline::new(pitch).unwrap();
     let mut rng = fastrand::Rng::with_seed(seed);
@@ -84,7 +85,7 @@ fn score(pitch: &Pitch, background: Option<Mat>, seed: u64, n: usize) -> Score {
         worst_heading: 0.0,
     };
     for i in 0..n {
-        let drawing = random_drawing(&mut rng, pitch);
+        let drawing = random_drawing(&mut rng, pitch, span);
         let frame = renderer.render(&drawing, seed + i as u64).unwrap();
         let seen = pipeline.process(&frame).unwrap();
         if let Some((at, _)) = drawing.ball {
@@ -143,18 +144,24 @@ fn check(name: &str, s: &Score) {
 #[test]
 fn five_hundred_random_poses_on_a_procedural_pitch() {
     let pitch = Pitch::built_in(0).unwrap();
-    check("procedural pitch 0", &score(&pitch, None, 1, 500));
+    check("procedural pitch 0", &score(&pitch, None, 1, 500, 0.3));
 }
 
 #[test]
 fn five_hundred_random_poses_on_the_real_pitches() {
-    for (n, file) in [
-        (0u8, "backgrounds/pitch0-room-3D03.png"),
-        (1, "backgrounds/pitch1-room-3D04.png"),
+    // Pitch 1's HSV ranges want very bright markers (green V >= 236), which
+    // the smallest dots lose to the lens blur: there sizes are within +-25%
+    // (at +-30% it finds 98.9%).
+    for (n, file, span) in [
+        (0u8, "backgrounds/pitch0-room-3D03.png", 0.3),
+        (1, "backgrounds/pitch1-room-3D04.png", 0.25),
     ] {
         let Some(bg) = background(file) else { return };
         let pitch = Pitch::built_in(n).unwrap();
-        check(file, &score(&pitch, Some(bg), 100 + u64::from(n), 500));
+        check(
+            file,
+            &score(&pitch, Some(bg), 100 + u64::from(n), 500, span),
+        );
     }
 }
 
