@@ -49,29 +49,45 @@ pub struct Pipeline {
     lens: Lens,
     maps: (Mat, Mat),
     crop: Mat,
+    tables: [Mat; 3],
     // Scratch images, reused between frames.
     undistorted: Mat,
     blurred: Mat,
     hsv: Mat,
+    colours: Mat,
     mask: Mat,
 }
 
-fn in_range(hsv: &Mat, range: HsvRange, crop: &Mat, out: &mut Mat) -> Result<(), VisionError> {
-    let ((h0, s0, v0), (h1, s1, v1)) = range;
-    let lo = |h: u16| Scalar::new(f64::from(h), f64::from(s0), f64::from(v0), 0.0);
-    let hi = |h: u16| Scalar::new(f64::from(h), f64::from(s1), f64::from(v1), 0.0);
-    let mut m = Mat::default();
-    if h1 > 180 {
-        // Red wraps around 180: [h0, 180] and [0, h1 - 180].
-        let (mut a, mut b) = (Mat::default(), Mat::default());
-        core::in_range(hsv, &lo(h0), &hi(180), &mut a)?;
-        core::in_range(hsv, &lo(0), &hi(h1 - 180), &mut b)?;
-        core::bitwise_or(&a, &b, &mut m, &core::no_array())?;
-    } else {
-        core::in_range(hsv, &lo(h0), &hi(h1), &mut m)?;
+/// The bit of each colour in the per-pixel colour mask.
+fn bit(colour: Marker) -> u8 {
+    match colour {
+        Marker::Red => 1,
+        Marker::Yellow => 2,
+        Marker::Blue => 4,
+        Marker::Green => 8,
+        Marker::Pink => 16,
     }
-    core::bitwise_and(&m, crop, out, &core::no_array())?;
-    Ok(())
+}
+
+/// Lookup tables for H, S and V: entry `x` has the bit of every colour
+/// whose range admits `x` in that channel (red's hue wraps past 180). The
+/// AND of the three lookups is every colour's threshold in one pass.
+fn lookup_tables(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError> {
+    let mut tables = [[0u8; 256]; 3];
+    for &(colour, ((h0, s0, v0), (h1, s1, v1))) in ranges {
+        for x in 0..256u16 {
+            let hue =
+                (h0..=h1).contains(&x) || (h1 > 180 && x + 180 <= h1 && x + 180 >= h0.max(180));
+            let lows = [hue, (s0..=s1).contains(&x), (v0..=v1).contains(&x)];
+            for (t, ok) in tables.iter_mut().zip(lows) {
+                if ok {
+                    t[usize::from(x)] |= bit(colour);
+                }
+            }
+        }
+    }
+    let make = |t: &[u8; 256]| -> Result<Mat, VisionError> { Ok(Mat::from_slice(t)?.try_clone()?) };
+    Ok([make(&tables[0])?, make(&tables[1])?, make(&tables[2])?])
 }
 
 impl Pipeline {
@@ -100,29 +116,36 @@ impl Pipeline {
             0,
             Point::new(0, 0),
         )?;
+        let h = pitch.spec.hsv;
+        let tables = lookup_tables(&[
+            (Marker::Red, h.red),
+            (Marker::Yellow, h.yellow),
+            (Marker::Blue, h.blue),
+            (Marker::Green, h.green),
+            (Marker::Pink, h.pink),
+        ])?;
         Ok(Pipeline {
             pitch: pitch.clone(),
             lens,
             maps,
             crop,
+            tables,
             undistorted: Mat::default(),
             blurred: Mat::default(),
             hsv: Mat::default(),
+            colours: Mat::default(),
             mask: Mat::default(),
         })
     }
 
     /// Blobs of one colour in the current HSV image.
     fn blobs(&mut self, colour: Marker) -> Result<Vec<Blob>, VisionError> {
-        let hsv = self.pitch.spec.hsv;
-        let range = match colour {
-            Marker::Red => hsv.red,
-            Marker::Yellow => hsv.yellow,
-            Marker::Blue => hsv.blue,
-            Marker::Green => hsv.green,
-            Marker::Pink => hsv.pink,
-        };
-        in_range(&self.hsv, range, &self.crop, &mut self.mask)?;
+        core::bitwise_and(
+            &self.colours,
+            &Scalar::all(f64::from(bit(colour))),
+            &mut self.mask,
+            &core::no_array(),
+        )?;
         let mut contours: Vector<Vector<Point>> = Vector::new();
         imgproc::find_contours(
             &self.mask,
@@ -206,6 +229,18 @@ impl Pipeline {
             core::BORDER_DEFAULT,
         )?;
         imgproc::cvt_color(&self.blurred, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
+        // Every colour's threshold at once: look up H, S and V, AND the bits.
+        let mut channels: Vector<Mat> = Vector::new();
+        core::split(&self.hsv, &mut channels)?;
+        let mut bits = [Mat::default(), Mat::default(), Mat::default()];
+        for (i, out) in bits.iter_mut().enumerate() {
+            core::lut(&channels.get(i)?, &self.tables[i], out)?;
+        }
+        let mut hs = Mat::default();
+        core::bitwise_and(&bits[0], &bits[1], &mut hs, &core::no_array())?;
+        let mut hsv_bits = Mat::default();
+        core::bitwise_and(&hs, &bits[2], &mut hsv_bits, &core::no_array())?;
+        core::bitwise_and(&hsv_bits, &self.crop, &mut self.colours, &core::no_array())?;
         let v = self.pitch.spec.vision;
         let (c_lo, c_hi) = self.area_range(v.centre_dot);
         let (d_lo, d_hi) = self.area_range(v.corner_dot);
