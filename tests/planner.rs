@@ -405,17 +405,19 @@ fn see(app: &mut bevy_app::App, ball: DVec2, defender: (DVec2, f64)) {
     app.update();
 }
 
+/// `frames` frames of our defender on the defending point, facing a still
+/// ball far away (no interrupt): it wiggles.
+fn at_the_defending_point(app: &mut bevy_app::App, frames: usize) {
+    for _ in 0..frames {
+        see(app, DVec2::new(200.0, 0.0), (DVec2::new(-955.0, 0.0), 0.0));
+    }
+}
+
 #[test]
 fn decisions_wait_for_the_first_delay_then_follow_each_actions_delay() {
     let mut app = match_app(None);
     // Far from the ball (no interrupt), at the defending point, facing it: Wiggle, 1 s apart.
-    for _ in 0..200 {
-        see(
-            &mut app,
-            DVec2::new(200.0, 0.0),
-            (DVec2::new(-955.0, 0.0), 0.0),
-        );
-    }
+    at_the_defending_point(&mut app, 200);
     let sent = &app.world().resource::<Sent>().0;
     assert!(sent.len() >= 3, "{sent:?}");
     assert!(
@@ -593,13 +595,7 @@ fn crab_explain_prints_each_robots_decision() {
 #[test]
 fn our_robot_brakes_when_the_world_goes_stale() {
     let mut app = match_app(None);
-    for _ in 0..125 {
-        see(
-            &mut app,
-            DVec2::new(200.0, 0.0),
-            (DVec2::new(-955.0, 0.0), 0.0),
-        );
-    }
+    at_the_defending_point(&mut app, 125);
     let last_seen = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
     let before = app.world().resource::<Sent>().0.len();
     // The camera stops: nothing more comes in.

@@ -19,7 +19,22 @@ pub struct Lens {
     pub camera: Camera,
 }
 
+/// The frame size a pitch's camera gives.
+pub fn frame_size(pitch: &crate::world::Pitch) -> Size {
+    Size::new(
+        pitch.spec.image.width as i32,
+        pitch.spec.image.height as i32,
+    )
+}
+
 impl Lens {
+    /// The lens of a pitch's camera.
+    pub fn of(pitch: &crate::world::Pitch) -> Lens {
+        Lens {
+            camera: pitch.spec.camera,
+        }
+    }
+
     /// Where the lens shows a point seen at undistorted pixel `p`.
     pub fn distort(&self, p: DVec2) -> DVec2 {
         let c = &self.camera;

@@ -93,13 +93,8 @@ fn lookup_tables(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError>
 impl Pipeline {
     /// Set up for a pitch and frames of its image size.
     pub fn new(pitch: &Pitch) -> Result<Pipeline, VisionError> {
-        let lens = Lens {
-            camera: pitch.spec.camera,
-        };
-        let size = Size::new(
-            pitch.spec.image.width as i32,
-            pitch.spec.image.height as i32,
-        );
+        let lens = Lens::of(pitch);
+        let size = super::lens::frame_size(pitch);
         let maps = lens.undistort_maps(size)?;
         let mut crop = Mat::new_size_with_default(size, core::CV_8UC1, Scalar::all(0.0))?;
         let polygon: Vector<Point> = pitch
@@ -196,10 +191,7 @@ impl Pipeline {
 
     /// Run the pipeline on one BGR frame.
     pub fn process(&mut self, frame: &Mat) -> Result<FrameDetections, VisionError> {
-        let want = Size::new(
-            self.pitch.spec.image.width as i32,
-            self.pitch.spec.image.height as i32,
-        );
+        let want = super::lens::frame_size(&self.pitch);
         if frame.size()? != want || frame.typ() != core::CV_8UC3 {
             return Err(VisionError::Frame(format!(
                 "a {}x{} frame of type {}; the pitch wants {}x{} BGR",

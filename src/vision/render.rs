@@ -100,13 +100,8 @@ impl Renderer {
     /// A renderer over `background` (a frame as the camera sees it), or a
     /// procedural pitch when `None`.
     pub fn new(pitch: &Pitch, background: Option<Mat>) -> Result<Renderer, VisionError> {
-        let lens = Lens {
-            camera: pitch.spec.camera,
-        };
-        let size = Size::new(
-            pitch.spec.image.width as i32,
-            pitch.spec.image.height as i32,
-        );
+        let lens = Lens::of(pitch);
+        let size = super::lens::frame_size(pitch);
         let maps = lens.distort_maps(size)?;
         let background = match background {
             Some(b) => b,
