@@ -155,7 +155,7 @@ impl Link {
         }
         let packet = Packet::new(self.target, Address::Computer, payload.clone());
         let line = packet.to_line();
-        let checksum = packet.checksum();
+        let checksum = crate::protocol::packet::checksum_of_line(&line);
         self.last_payload = Some(payload);
         self.stats.sent += 1;
         self.pending = Some(Pending {

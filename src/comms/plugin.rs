@@ -70,7 +70,12 @@ pub fn ingest_radios(time: Res<Time>, mut radios: ResMut<Radios>, mut stats: Res
         for event in radio.ingest(now) {
             log_event(*robot, &event);
         }
-        stats.0.insert(*robot, radio.link().stats().clone());
+        // Copy the statistics (their sample windows are large) only when
+        // they changed, not on every tick.
+        let now_stats = radio.link().stats();
+        if stats.0.get(robot) != Some(now_stats) {
+            stats.0.insert(*robot, now_stats.clone());
+        }
     }
 }
 

@@ -254,6 +254,16 @@ pub fn encode_into(
     Some(len)
 }
 
+/// The checksum carried by an encoded packet line (its last two
+/// characters before any CR LF).
+pub fn checksum_of_line(line: &[u8]) -> Checksum {
+    let body = line.strip_suffix(LINE_END).unwrap_or(line);
+    match body {
+        [.., a, b] => Checksum([*a, *b]),
+        _ => Checksum([b'?'; 2]),
+    }
+}
+
 /// A data packet with its payload decoded.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Packet {
@@ -298,9 +308,7 @@ impl Packet {
 
     /// The checksum of this packet, which its acknowledgement carries.
     pub fn checksum(&self) -> Checksum {
-        let line = self.encode();
-        let bytes = line.as_bytes();
-        Checksum([bytes[bytes.len() - 2], bytes[bytes.len() - 1]])
+        checksum_of_line(self.encode().as_bytes())
     }
 
     /// The acknowledgement the target sends back for this packet.

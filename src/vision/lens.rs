@@ -19,6 +19,31 @@ pub struct Lens {
     pub camera: Camera,
 }
 
+/// Remap `src` through `maps` (linear interpolation); pixels mapped from
+/// outside the source are black, or copy the nearest edge with `replicate`.
+pub fn remap(
+    src: &Mat,
+    dst: &mut Mat,
+    maps: &(Mat, Mat),
+    replicate: bool,
+) -> Result<(), VisionError> {
+    let border = if replicate {
+        core::BORDER_REPLICATE
+    } else {
+        core::BORDER_CONSTANT
+    };
+    opencv::imgproc::remap(
+        src,
+        dst,
+        &maps.0,
+        &maps.1,
+        opencv::imgproc::INTER_LINEAR,
+        border,
+        core::Scalar::all(0.0),
+    )?;
+    Ok(())
+}
+
 /// The frame size a pitch's camera gives.
 pub fn frame_size(pitch: &crate::world::Pitch) -> Size {
     Size::new(

@@ -54,6 +54,9 @@ pub struct Pipeline {
     undistorted: Mat,
     blurred: Mat,
     hsv: Mat,
+    channels: Vector<Mat>,
+    bits: [Mat; 3],
+    scratch: Mat,
     colours: Mat,
     mask: Mat,
 }
@@ -128,6 +131,9 @@ impl Pipeline {
             undistorted: Mat::default(),
             blurred: Mat::default(),
             hsv: Mat::default(),
+            channels: Vector::new(),
+            bits: [Mat::default(), Mat::default(), Mat::default()],
+            scratch: Mat::default(),
             colours: Mat::default(),
             mask: Mat::default(),
         })
@@ -202,15 +208,7 @@ impl Pipeline {
                 want.height
             )));
         }
-        imgproc::remap(
-            frame,
-            &mut self.undistorted,
-            &self.maps.0,
-            &self.maps.1,
-            imgproc::INTER_LINEAR,
-            core::BORDER_CONSTANT,
-            Scalar::all(0.0),
-        )?;
+        super::lens::remap(frame, &mut self.undistorted, &self.maps, false)?;
         let k = self.pitch.spec.vision.blur.max(1) | 1;
         imgproc::gaussian_blur(
             &self.undistorted,
@@ -222,17 +220,14 @@ impl Pipeline {
         )?;
         imgproc::cvt_color(&self.blurred, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
         // Every colour's threshold at once: look up H, S and V, AND the bits.
-        let mut channels: Vector<Mat> = Vector::new();
-        core::split(&self.hsv, &mut channels)?;
-        let mut bits = [Mat::default(), Mat::default(), Mat::default()];
-        for (i, out) in bits.iter_mut().enumerate() {
-            core::lut(&channels.get(i)?, &self.tables[i], out)?;
+        core::split(&self.hsv, &mut self.channels)?;
+        for (i, out) in self.bits.iter_mut().enumerate() {
+            core::lut(&self.channels.get(i)?, &self.tables[i], out)?;
         }
-        let mut hs = Mat::default();
-        core::bitwise_and(&bits[0], &bits[1], &mut hs, &core::no_array())?;
-        let mut hsv_bits = Mat::default();
-        core::bitwise_and(&hs, &bits[2], &mut hsv_bits, &core::no_array())?;
-        core::bitwise_and(&hsv_bits, &self.crop, &mut self.colours, &core::no_array())?;
+        let [h, s, v] = &mut self.bits;
+        core::bitwise_and(&*h, &*s, &mut self.scratch, &core::no_array())?;
+        core::bitwise_and(&self.scratch, &*v, h, &core::no_array())?;
+        core::bitwise_and(&*h, &self.crop, &mut self.colours, &core::no_array())?;
         let v = self.pitch.spec.vision;
         let (c_lo, c_hi) = self.area_range(v.centre_dot);
         let (d_lo, d_hi) = self.area_range(v.corner_dot);

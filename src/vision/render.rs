@@ -108,15 +108,7 @@ impl Renderer {
             None => {
                 let flat = procedural(pitch, size)?;
                 let mut out = Mat::default();
-                imgproc::remap(
-                    &flat,
-                    &mut out,
-                    &maps.0,
-                    &maps.1,
-                    imgproc::INTER_LINEAR,
-                    core::BORDER_REPLICATE,
-                    Scalar::all(0.0),
-                )?;
+                super::lens::remap(&flat, &mut out, &maps, true)?;
                 out
             }
         };
@@ -227,24 +219,8 @@ impl Renderer {
             self.disc(&mut layer, &mut mask, at, v.ball * scale, bgr(Marker::Red))?;
         }
         let (mut dl, mut dm) = (Mat::default(), Mat::default());
-        imgproc::remap(
-            &layer,
-            &mut dl,
-            &self.maps.0,
-            &self.maps.1,
-            imgproc::INTER_LINEAR,
-            core::BORDER_CONSTANT,
-            Scalar::all(0.0),
-        )?;
-        imgproc::remap(
-            &mask,
-            &mut dm,
-            &self.maps.0,
-            &self.maps.1,
-            imgproc::INTER_LINEAR,
-            core::BORDER_CONSTANT,
-            Scalar::all(0.0),
-        )?;
+        super::lens::remap(&layer, &mut dl, &self.maps, false)?;
+        super::lens::remap(&mask, &mut dm, &self.maps, false)?;
         // Blend by the mask's coverage, so antialiased edges stay soft.
         let mut out = self.background.try_clone()?;
         let mut alpha = Mat::default();
