@@ -8,7 +8,7 @@ CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CRAB := target/release/crab
 
-.PHONY: all deps pydeps toolchain run test bench clean
+.PHONY: all deps testdeps pydeps toolchain run test bench clean
 
 all: test
 
@@ -19,6 +19,15 @@ deps:
 		$(SUDO) apt-get update; \
 		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y \
 			libopencv-dev clang libclang-dev pkg-config g++; \
+	fi
+
+# Xvfb and xdotool, for the test that clicks colour samples in the
+# calibration window on an X server of its own.
+testdeps:
+	@if ! command -v Xvfb >/dev/null || ! command -v xdotool >/dev/null; then \
+		echo "==> installing xvfb xdotool (the calibration window's test)"; \
+		$(SUDO) apt-get update; \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y xvfb xdotool; \
 	fi
 
 # Python's OpenCV at Debian's version (4.6), for the test that checks our
@@ -62,7 +71,7 @@ run: deps
 	@echo "==> crab --plan game --color blue --goal left --pitch 0, with operator commands on its standard input"
 	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --plan game --color blue --goal left --pitch 0
 
-test: deps toolchain pydeps
+test: deps testdeps toolchain pydeps
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets -- -D warnings
 	@mkdir -p target

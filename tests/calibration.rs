@@ -111,8 +111,10 @@ fn write_updates_a_pitch_file_and_keeps_its_comments() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn colour_ranges_come_from_samples() {
+/// A synthetic pitch-0 frame with a ball and a blue-green plate, written
+/// into a fresh folder with a copy of pitch 0's file; returns the folder,
+/// the frame, the pitch file and the ball's and plate centre's pixels.
+fn marker_frame(name: &str) -> (PathBuf, PathBuf, PathBuf, (i32, i32), (i32, i32)) {
     use glam::DVec2;
     use tractor_crab::vision::render::{Drawing, DrawnRobot, Renderer};
     use tractor_crab::world::{Pitch, PlateColor, TeamColor};
@@ -134,13 +136,22 @@ fn colour_ranges_come_from_samples() {
             2,
         )
         .unwrap();
-    let dir = std::env::temp_dir().join(format!("crab-colours-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("crab-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let img = dir.join("frame.png");
     opencv::imgcodecs::imwrite(&img, &frame, &opencv::core::Vector::new()).unwrap();
     let file = dir.join("pitch0.ron");
     std::fs::copy("assets/pitches/pitch0.ron", &file).unwrap();
-    let (b, c) = (r.pixel(DVec2::new(500.0, 0.0)), r.pixel(at));
+    let px = |p: DVec2| (p.x.round() as i32, p.y.round() as i32);
+    let (b, c) = (px(r.pixel(DVec2::new(500.0, 0.0))), px(r.pixel(at)));
+    (dir, img, file, b, c)
+}
+
+#[test]
+fn colour_ranges_come_from_samples() {
+    use tractor_crab::world::Pitch;
+    let pitch = Pitch::built_in(0).unwrap();
+    let (dir, img, file, b, c) = marker_frame("colours");
     let o = Command::new(env!("CARGO_BIN_EXE_crab"))
         .args([
             "calibrate",
@@ -150,9 +161,9 @@ fn colour_ranges_come_from_samples() {
             "--frame",
             &img.to_string_lossy(),
             "--sample",
-            &format!("red:{},{}", b.x.round(), b.y.round()),
+            &format!("red:{},{}", b.0, b.1),
             "--sample",
-            &format!("blue:{},{}", c.x.round(), c.y.round()),
+            &format!("blue:{},{}", c.0, c.1),
             "--write",
         ])
         .output()
@@ -191,5 +202,188 @@ fn colour_ranges_come_from_samples() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An X server of our own: Xvfb picks a free display and says which.
+struct Xvfb {
+    child: std::process::Child,
+    display: String,
+}
+
+impl Xvfb {
+    /// Start one, or `None` (with a message) where Xvfb or xdotool is not
+    /// installed; under CI, where `make test` installs both, that fails.
+    fn start() -> Option<Xvfb> {
+        use std::io::BufRead;
+        let have = |tool: &str, arg: &str| Command::new(tool).arg(arg).output().is_ok();
+        if !have("Xvfb", "-help") || !have("xdotool", "version") {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "CI must have Xvfb and xdotool (make testdeps installs them)"
+            );
+            eprintln!("skipped: Xvfb or xdotool is not installed (make testdeps)");
+            return None;
+        }
+        let mut child = Command::new("Xvfb")
+            .args(["-displayfd", "1", "-screen", "0", "1024x768x24"])
+            .args(["-nolisten", "tcp"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        Some(Xvfb {
+            child,
+            display: format!(":{}", line.trim()),
+        })
+    }
+
+    fn xdotool(&self, args: &[&str]) -> String {
+        let o = Command::new("xdotool")
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "xdotool {args:?}: {o:?}");
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// `crab calibrate colours` without samples, in its window on `x`; lines it
+/// prints arrive on the receiver.
+fn picker_on(
+    x: &Xvfb,
+    file: &std::path::Path,
+    img: &std::path::Path,
+) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["calibrate", "colours", "--write", "--pitch"])
+        .arg(file)
+        .arg("--frame")
+        .arg(img)
+        .env("DISPLAY", &x.display)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let out = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    (child, rx)
+}
+
+/// Wait for a line containing `needle`; a deadline, not a timing.
+fn expect(rx: &std::sync::mpsc::Receiver<String>, needle: &str) {
+    let mut seen = Vec::new();
+    loop {
+        match rx.recv_timeout(std::time::Duration::from_secs(60)) {
+            Ok(line) if line.contains(needle) => return,
+            Ok(line) => seen.push(line),
+            Err(e) => panic!("no line with `{needle}` ({e}); saw {seen:#?}"),
+        }
+    }
+}
+
+#[test]
+fn colours_are_clicked_in_a_window() {
+    let Some(x) = Xvfb::start() else { return };
+    let (dir, img, file, b, c) = marker_frame("window");
+    let (mut crab, rx) = picker_on(&x, &file, &img);
+    expect(&rx, "click samples of each colour");
+    let window = x.xdotool(&["search", "--sync", "--name", "crab calibrate colours"]);
+    let window = window.lines().next().unwrap().to_string();
+    x.xdotool(&["windowfocus", "--sync", &window]);
+    let click = |(px, py): (i32, i32)| {
+        x.xdotool(&[
+            "mousemove",
+            "--window",
+            &window,
+            &px.to_string(),
+            &py.to_string(),
+            "click",
+            "1",
+        ]);
+    };
+    click(b);
+    expect(&rx, &format!("red: sample 1 at {},{}", b.0, b.1));
+    click((100, 100));
+    expect(&rx, "red: sample 2 at 100,100");
+    x.xdotool(&["key", "u"]);
+    expect(&rx, "red: undid 100,100, 1 left");
+    x.xdotool(&["key", "Return"]);
+    expect(&rx, "red: took 1 sample; now yellow");
+    x.xdotool(&["key", "s"]);
+    expect(&rx, "yellow: skipped; now blue");
+    click(c);
+    expect(&rx, &format!("blue: sample 1 at {},{}", c.0, c.1));
+    x.xdotool(&["key", "q"]);
+    expect(&rx, "finished");
+    expect(&rx, "wrote");
+    assert!(crab.wait().unwrap().success());
+    // The same samples given on the command line write the same file.
+    let by_hand = dir.join("by-hand.ron");
+    std::fs::copy("assets/pitches/pitch0.ron", &by_hand).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["calibrate", "colours", "--write", "--pitch"])
+        .arg(&by_hand)
+        .arg("--frame")
+        .arg(&img)
+        .args(["--sample", &format!("red:{},{}", b.0, b.1)])
+        .args(["--sample", &format!("blue:{},{}", c.0, c.1)])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let clicked = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(clicked, std::fs::read_to_string(&by_hand).unwrap());
+    assert_ne!(
+        clicked,
+        std::fs::read_to_string("assets/pitches/pitch0.ron").unwrap()
+    );
+    // Esc cancels and changes nothing.
+    let (mut crab, rx) = picker_on(&x, &file, &img);
+    expect(&rx, "click samples of each colour");
+    let window = x.xdotool(&["search", "--sync", "--name", "crab calibrate colours"]);
+    let window = window.lines().next().unwrap().to_string();
+    x.xdotool(&["windowfocus", "--sync", &window]);
+    x.xdotool(&["mousemove", "--window", &window, "50", "60", "click", "1"]);
+    expect(&rx, "red: sample 1 at 50,60");
+    x.xdotool(&["key", "Escape"]);
+    expect(&rx, "cancelled: nothing changed");
+    assert_eq!(crab.wait().unwrap().code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), clicked);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_samples_or_a_display_it_says_what_to_do() {
+    let (dir, img, file, ..) = marker_frame("nodisplay");
+    let o = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["calibrate", "colours", "--pitch"])
+        .arg(&file)
+        .arg("--frame")
+        .arg(&img)
+        .env("DISPLAY", ":987")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--sample red:X,Y"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 
 use super::PitchRef;
-use crate::vision::{calibrate, source};
+use crate::vision::{calibrate, picker, source, window};
 
 /// The calibration subcommands.
 #[derive(Debug, Subcommand)]
@@ -51,7 +51,8 @@ pub struct ColourArgs {
     #[arg(long, value_name = "IMG")]
     pub frame: PathBuf,
     /// A sample: COLOUR:X,Y (red, yellow, blue, green or pink), repeatable.
-    #[arg(long, value_name = "COLOUR:X,Y", required = true, value_parser = parse_sample)]
+    /// Without any, an OpenCV window opens to click them in.
+    #[arg(long, value_name = "COLOUR:X,Y", value_parser = parse_sample)]
     pub sample: Vec<(String, (i32, i32))>,
     /// Write the ranges into the pitch file.
     #[arg(long)]
@@ -148,9 +149,31 @@ pub fn run(cmd: &CalibrateCommand) -> Result<ExitCode> {
             }
             let path = pitch_path(&args.pitch);
             let mut text = crate::assets::read(&path)?;
-            for colour in ["red", "yellow", "blue", "green", "pink"] {
-                let points: Vec<(i32, i32)> = args
-                    .sample
+            let samples = if args.sample.is_empty() {
+                if !window::display_present() {
+                    bail!(
+                        "no --sample given, and no display for the interactive window \
+                         (DISPLAY is not set or its X server is not there): \
+                         give samples as --sample red:X,Y, or run where a display is"
+                    );
+                }
+                let pitch = crate::world::Pitch::parse(&text, &path.display().to_string())?;
+                let picker = window::pick(&frame, &pitch.spec.hsv, |said| println!("{said}"))?;
+                if picker.state() == picker::State::Cancelled {
+                    println!("cancelled: nothing changed");
+                    return Ok(ExitCode::FAILURE);
+                }
+                let samples = picker.samples();
+                if samples.is_empty() {
+                    println!("no colour sampled: nothing changed");
+                    return Ok(ExitCode::SUCCESS);
+                }
+                samples
+            } else {
+                args.sample.clone()
+            };
+            for colour in picker::COLOURS {
+                let points: Vec<(i32, i32)> = samples
                     .iter()
                     .filter(|(c, _)| c == colour)
                     .map(|(_, p)| *p)

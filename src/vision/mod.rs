@@ -7,16 +7,19 @@
 //! - [`source`]: cameras, video files and images behind one trait;
 //! - [`annotate`]: the overlays of `crab vision --annotate`;
 //! - [`calibrate`]: chessboard intrinsics and HSV ranges from samples;
+//! - [`picker`], [`window`]: the interactive colour calibration;
 //! - [`plugin`]: the vision thread of a live run and its `Ingest` system.
 
 pub mod annotate;
 pub mod calibrate;
 pub mod lens;
 pub mod params;
+pub mod picker;
 pub mod pipeline;
 pub mod plugin;
 pub mod render;
 pub mod source;
+pub mod window;
 
 use thiserror::Error;
 

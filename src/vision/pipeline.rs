@@ -93,6 +93,31 @@ fn lookup_tables(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError>
     Ok([make(&tables[0])?, make(&tables[1])?, make(&tables[2])?])
 }
 
+/// The pixels of a BGR frame inside one HSV range, as the pipeline
+/// thresholds them (255 inside, 0 outside): the preview of a calibration.
+pub fn colour_mask(frame: &Mat, range: HsvRange) -> Result<Mat, VisionError> {
+    let tables = lookup_tables(&[(Marker::Red, range)])?;
+    let mut hsv = Mat::default();
+    imgproc::cvt_color(frame, &mut hsv, imgproc::COLOR_BGR2HSV, 0)?;
+    let mut channels: Vector<Mat> = Vector::new();
+    core::split(&hsv, &mut channels)?;
+    let mut mask = Mat::default();
+    for (i, table) in tables.iter().enumerate() {
+        let mut looked = Mat::default();
+        core::lut(&channels.get(i)?, table, &mut looked)?;
+        if i == 0 {
+            mask = looked;
+        } else {
+            let mut both = Mat::default();
+            core::bitwise_and(&mask, &looked, &mut both, &core::no_array())?;
+            mask = both;
+        }
+    }
+    let mut out = Mat::default();
+    imgproc::threshold(&mask, &mut out, 0.0, 255.0, imgproc::THRESH_BINARY)?;
+    Ok(out)
+}
+
 impl Pipeline {
     /// Set up for a pitch and frames of its image size.
     pub fn new(pitch: &Pitch) -> Result<Pipeline, VisionError> {
