@@ -80,6 +80,9 @@ pub struct MatchSetup {
 /// The plugins of a match, on any app: world model, radios and, given a
 /// plan, the planner.
 pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
+    let vision = setup
+        .camera
+        .map(|source| crate::vision::plugin::VisionPlugin::new(source, &setup.pitch));
     app.insert_resource(setup.pitch)
         .insert_resource(setup.params)
         .add_plugins((
@@ -94,8 +97,8 @@ pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
         app.insert_resource(plan)
             .add_plugins(crate::plan::plugin::PlanPlugin);
     }
-    if let Some(source) = setup.camera {
-        app.add_plugins(crate::vision::plugin::VisionPlugin { source });
+    if let Some(vision) = vision {
+        app.add_plugins(vision);
     }
 }
 

@@ -312,6 +312,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         cli.logging.iter().map(|l| l.level()).collect()
     };
     crate::logging::init(&levels, cli.visible);
+    // OpenCV's own warnings repeat what our errors say, in its terms.
+    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_ERROR);
     match &cli.command {
         Some(Command::Packet(cmd)) => packet::run(cmd),
         Some(Command::Robot(args)) => robot::run(args),

@@ -3,9 +3,13 @@
 //!
 //! Frames are timestamped when read. The channel holds two frames at most;
 //! a frame that finds it full is dropped and counted. A source that stops
-//! delivering is reported once and reopened every second; meanwhile the
-//! world model's stale handling takes over (our robots brake).
+//! delivering (or does not open) is reported once and reopened every
+//! second until it delivers again; meanwhile the world model's stale
+//! handling takes over (our robots brake).
 
+use std::sync::Arc;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use bevy_app::{App, Plugin, PreUpdate};
@@ -13,8 +17,9 @@ use bevy_ecs::prelude::*;
 use bevy_time::Time;
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 
+use super::VisionError;
 use super::pipeline::{FrameDetections, Pipeline};
-use super::source;
+use super::source::{self, FrameSource};
 use crate::app::ControlSystems;
 use crate::world::{Detections, Pitch};
 
@@ -26,11 +31,46 @@ pub struct Seen {
     pub detections: FrameDetections,
 }
 
+/// The vision thread's counters, shared with the control loop.
+#[derive(Debug, Default)]
+pub struct VisionStatus {
+    read: AtomicU64,
+    dropped: AtomicU64,
+    opens: AtomicU64,
+    outages: AtomicU64,
+    delivering: AtomicBool,
+}
+
+impl VisionStatus {
+    /// Frames read and run through the pipeline.
+    pub fn read(&self) -> u64 {
+        self.read.load(Ordering::Acquire)
+    }
+    /// Frames dropped because the control loop was behind.
+    pub fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+    /// Attempts to open the source, the first included.
+    pub fn opens(&self) -> u64 {
+        self.opens.load(Ordering::Acquire)
+    }
+    /// Times the source stopped or did not open after delivering (each
+    /// reported once), the very first failure to open included.
+    pub fn outages(&self) -> u64 {
+        self.outages.load(Ordering::Acquire)
+    }
+    /// Whether the last frame read came after the last (re)open.
+    pub fn delivering(&self) -> bool {
+        self.delivering.load(Ordering::Acquire)
+    }
+}
+
 /// The vision thread's output, and its counters.
 #[derive(Resource)]
 pub struct VisionInput {
     rx: Receiver<Seen>,
-    dropped: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    /// The thread's counters.
+    pub status: Arc<VisionStatus>,
     /// Frames turned into detections.
     pub frames: u64,
 }
@@ -38,14 +78,37 @@ pub struct VisionInput {
 impl VisionInput {
     /// Frames dropped because the control loop was behind.
     pub fn dropped(&self) -> u64 {
-        self.dropped.load(std::sync::atomic::Ordering::Relaxed)
+        self.status.dropped()
     }
 }
 
-/// Starts the vision thread on `source` and feeds the world model.
+/// Opens a frame source; called again after each outage.
+pub type Opener = Box<dyn FnMut() -> Result<Box<dyn FrameSource>, VisionError> + Send>;
+
+/// Starts the vision thread and feeds the world model.
 pub struct VisionPlugin {
-    /// The frame source, as `crab vision --source` takes it.
-    pub source: String,
+    opener: Mutex<Option<Opener>>,
+    retry: Duration,
+}
+
+impl VisionPlugin {
+    /// Vision on a source as `crab vision --source` takes it (files loop),
+    /// reopened every second after an outage.
+    pub fn new(spec: String, pitch: &Pitch) -> VisionPlugin {
+        let capture = pitch.spec.capture.clone();
+        VisionPlugin::with_opener(
+            Box::new(move || source::open(&spec, &capture, true)),
+            Duration::from_secs(1),
+        )
+    }
+
+    /// Vision on whatever `opener` opens, retried every `retry`.
+    pub fn with_opener(opener: Opener, retry: Duration) -> VisionPlugin {
+        VisionPlugin {
+            opener: Mutex::new(Some(opener)),
+            retry,
+        }
+    }
 }
 
 impl Plugin for VisionPlugin {
@@ -55,67 +118,86 @@ impl Plugin for VisionPlugin {
             tracing::error!("vision needs the pitch; no vision in this run");
             return;
         };
+        let Some(opener) = self.opener.lock().ok().and_then(|mut o| o.take()) else {
+            tracing::error!("the vision plugin was added twice; the second is ignored");
+            return;
+        };
         let (tx, rx) = crossbeam_channel::bounded(2);
-        let dropped = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
-        let (spec, counter) = (self.source.clone(), dropped.clone());
+        let status = Arc::new(VisionStatus::default());
+        let (shared, retry) = (status.clone(), self.retry);
         std::thread::Builder::new()
             .name("vision".into())
-            .spawn(move || run(&spec, &pitch, &tx, &counter))
+            .spawn(move || run(opener, &pitch, &tx, &shared, retry))
             .map(drop)
             .unwrap_or_else(|e| tracing::error!("the vision thread did not start: {e}"));
         app.insert_resource(VisionInput {
             rx,
-            dropped,
+            status,
             frames: 0,
         })
         .add_systems(PreUpdate, ingest_vision.in_set(ControlSystems::Ingest));
     }
 }
 
-fn run(spec: &str, pitch: &Pitch, tx: &Sender<Seen>, dropped: &std::sync::atomic::AtomicU64) {
+/// The vision thread: open, read and process until the source stops, then
+/// report once and reopen every `retry`; ends when the app is gone.
+fn run(
+    mut open: Opener,
+    pitch: &Pitch,
+    tx: &Sender<Seen>,
+    status: &Arc<VisionStatus>,
+    retry: Duration,
+) {
     let mut pipeline = match Pipeline::new(pitch) {
         Ok(p) => p,
         Err(e) => return tracing::error!("vision: {e}"),
     };
     let mut reported = false;
+    let report = |what: &str, reported: &mut bool| {
+        if !*reported {
+            tracing::error!("vision: {what}; retrying every {retry:?}");
+            status.outages.fetch_add(1, Ordering::AcqRel);
+            *reported = true;
+        }
+    };
     loop {
-        let mut src = match source::open(spec, &pitch.spec.capture, true) {
-            Ok(s) => s,
-            Err(e) => {
-                if !reported {
-                    tracing::error!("vision: {e}; retrying every second");
-                    reported = true;
-                }
-                std::thread::sleep(Duration::from_secs(1));
-                continue;
-            }
-        };
-        loop {
-            let frame = match src.next_frame() {
-                Ok(Some(f)) => f,
-                Ok(None) | Err(_) => break,
-            };
-            reported = false;
-            let at = Instant::now();
-            match pipeline.process(&frame) {
-                Ok(detections) => match tx.try_send(Seen { at, detections }) {
-                    Ok(()) => {}
-                    Err(TrySendError::Full(_)) => {
-                        dropped.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        status.opens.fetch_add(1, Ordering::AcqRel);
+        status.delivering.store(false, Ordering::Release);
+        match open() {
+            Ok(mut src) => {
+                loop {
+                    let frame = match src.next_frame() {
+                        Ok(Some(f)) => f,
+                        Ok(None) | Err(_) => break,
+                    };
+                    reported = false;
+                    status.delivering.store(true, Ordering::Release);
+                    let at = Instant::now();
+                    match pipeline.process(&frame) {
+                        Ok(detections) => match tx.try_send(Seen { at, detections }) {
+                            Ok(()) => {}
+                            Err(TrySendError::Full(_)) => {
+                                status.dropped.fetch_add(1, Ordering::Relaxed);
+                            }
+                            Err(TrySendError::Disconnected(_)) => return,
+                        },
+                        Err(e) => tracing::warn!("vision: {e}"),
                     }
-                    Err(TrySendError::Disconnected(_)) => return,
-                },
-                Err(e) => tracing::warn!("vision: {e}"),
+                    status.read.fetch_add(1, Ordering::AcqRel);
+                }
+                status.delivering.store(false, Ordering::Release);
+                report(
+                    &format!("{} stopped delivering frames", src.describe()),
+                    &mut reported,
+                );
             }
+            Err(e) => report(&e.to_string(), &mut reported),
         }
-        if !reported {
-            tracing::error!(
-                "vision: {} stopped delivering frames; retrying every second",
-                src.describe()
-            );
-            reported = true;
+        // The app holds the other reference: without it, nobody listens.
+        if Arc::strong_count(status) == 1 {
+            return;
         }
-        std::thread::sleep(Duration::from_secs(1));
+        std::thread::sleep(retry);
     }
 }
 
