@@ -150,11 +150,11 @@ fn five_hundred_random_poses_on_a_procedural_pitch() {
 #[test]
 fn five_hundred_random_poses_on_the_real_pitches() {
     // Pitch 1's HSV ranges want very bright markers (green V >= 236), which
-    // the smallest dots lose to the lens blur: there sizes are within +-25%
-    // (at +-30% it finds 98.9%).
+    // the smallest corner dots keep only with the pipeline's hysteresis
+    // (without it, 98.9% of them are found).
     for (n, file, span) in [
         (0u8, "backgrounds/pitch0-room-3D03.png", 0.3),
-        (1, "backgrounds/pitch1-room-3D04.png", 0.25),
+        (1, "backgrounds/pitch1-room-3D04.png", 0.3),
     ] {
         let Some(bg) = background(file) else { return };
         let pitch = Pitch::built_in(n).unwrap();
@@ -307,4 +307,19 @@ fn crab_vision_prints_one_json_object_a_frame() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_camera_that_is_not_there_is_named_with_what_to_do() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["vision", "--pitch", "0", "--source", "/dev/video63"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("camera /dev/video63 does not open") && err.contains("ls /dev/video*"),
+        "{err}"
+    );
+    assert!(!err.contains("WARN"), "no OpenCV warnings on top: {err}");
 }

@@ -28,6 +28,13 @@ pub struct VisionParams {
     pub ball_roundness: f64,
     /// Millimetres per pixel, roughly, for turning sizes into pixel areas.
     pub mm_per_px: f64,
+    /// Hysteresis for the corner dots (green, pink): a dot is the pixels
+    /// inside its colour's range with the V minimum scaled by this,
+    /// connected to at least one pixel inside the range itself, so a small
+    /// dot softened by the lens keeps its size (1: no hysteresis). Only the
+    /// plate search uses corner dots, and its geometry checks keep out what
+    /// the wider range lets in.
+    pub hysteresis: f64,
 }
 
 impl Default for VisionParams {
@@ -43,6 +50,7 @@ impl Default for VisionParams {
             heading_offset: 45.0,
             ball_roundness: 0.5,
             mm_per_px: 5.0,
+            hysteresis: 0.85,
         }
     }
 }

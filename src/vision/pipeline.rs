@@ -50,6 +50,7 @@ pub struct Pipeline {
     maps: (Mat, Mat),
     crop: Mat,
     tables: [Mat; 3],
+    weak_v: Mat,
     // Scratch images, reused between frames.
     undistorted: Mat,
     blurred: Mat,
@@ -58,7 +59,9 @@ pub struct Pipeline {
     bits: [Mat; 3],
     scratch: Mat,
     colours: Mat,
+    weak: Mat,
     mask: Mat,
+    strong: Mat,
 }
 
 /// The bit of each colour in the per-pixel colour mask.
@@ -140,19 +143,28 @@ impl Pipeline {
             Point::new(0, 0),
         )?;
         let h = pitch.spec.hsv;
-        let tables = lookup_tables(&[
+        let ranges = [
             (Marker::Red, h.red),
             (Marker::Yellow, h.yellow),
             (Marker::Blue, h.blue),
             (Marker::Green, h.green),
             (Marker::Pink, h.pink),
-        ])?;
+        ];
+        let tables = lookup_tables(&ranges)?;
+        let f = pitch.spec.vision.hysteresis.clamp(0.0, 1.0);
+        let relax = |x: u16| (f64::from(x) * f).floor() as u16;
+        let weak = ranges.map(|(c, ((h0, s0, v0), hi))| match c {
+            Marker::Green | Marker::Pink => (c, ((h0, s0, relax(v0)), hi)),
+            _ => (c, ((h0, s0, v0), hi)),
+        });
+        let [_, _, weak_v] = lookup_tables(&weak)?;
         Ok(Pipeline {
             pitch: pitch.clone(),
             lens,
             maps,
             crop,
             tables,
+            weak_v,
             undistorted: Mat::default(),
             blurred: Mat::default(),
             hsv: Mat::default(),
@@ -160,18 +172,18 @@ impl Pipeline {
             bits: [Mat::default(), Mat::default(), Mat::default()],
             scratch: Mat::default(),
             colours: Mat::default(),
+            weak: Mat::default(),
             mask: Mat::default(),
+            strong: Mat::default(),
         })
     }
 
-    /// Blobs of one colour in the current HSV image.
+    /// Blobs of one colour in the current HSV image: connected pixels of
+    /// the relaxed range holding at least one of the range itself.
     fn blobs(&mut self, colour: Marker) -> Result<Vec<Blob>, VisionError> {
-        core::bitwise_and(
-            &self.colours,
-            &Scalar::all(f64::from(bit(colour))),
-            &mut self.mask,
-            &core::no_array(),
-        )?;
+        let bit = Scalar::all(f64::from(bit(colour)));
+        core::bitwise_and(&self.weak, &bit, &mut self.mask, &core::no_array())?;
+        core::bitwise_and(&self.colours, &bit, &mut self.strong, &core::no_array())?;
         let mut contours: Vector<Vector<Point>> = Vector::new();
         imgproc::find_contours(
             &self.mask,
@@ -184,6 +196,9 @@ impl Pipeline {
         for c in contours.iter() {
             // Area from the filled region (contour area undercounts tiny blobs).
             let rect = imgproc::bounding_rect(&c)?;
+            if core::count_non_zero(&Mat::roi(&self.strong, rect)?)? == 0 {
+                continue;
+            }
             let roi = Mat::roi(&self.mask, rect)?;
             let m = imgproc::moments(&roi, true)?;
             if m.m00 <= 0.0 {
@@ -246,13 +261,17 @@ impl Pipeline {
         imgproc::cvt_color(&self.blurred, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
         // Every colour's threshold at once: look up H, S and V, AND the bits.
         core::split(&self.hsv, &mut self.channels)?;
-        for (i, out) in self.bits.iter_mut().enumerate() {
-            core::lut(&self.channels.get(i)?, &self.tables[i], out)?;
+        for (i, bits) in self.bits.iter_mut().enumerate() {
+            core::lut(&self.channels.get(i)?, &self.tables[i], bits)?;
         }
         let [h, s, v] = &mut self.bits;
+        // H and S inside the crop, then the V of the range and of the
+        // hysteresis's wider one.
         core::bitwise_and(&*h, &*s, &mut self.scratch, &core::no_array())?;
-        core::bitwise_and(&self.scratch, &*v, h, &core::no_array())?;
-        core::bitwise_and(&*h, &self.crop, &mut self.colours, &core::no_array())?;
+        core::bitwise_and(&self.scratch, &self.crop, h, &core::no_array())?;
+        core::bitwise_and(&*h, &*v, &mut self.colours, &core::no_array())?;
+        core::lut(&self.channels.get(2)?, &self.weak_v, v)?;
+        core::bitwise_and(&*h, &*v, &mut self.weak, &core::no_array())?;
         let v = self.pitch.spec.vision;
         let (c_lo, c_hi) = self.area_range(v.centre_dot);
         let (d_lo, d_hi) = self.area_range(v.corner_dot);
