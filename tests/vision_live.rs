@@ -53,8 +53,9 @@ fn record(
 
 /// A match app seeing through the vision thread; each camera the opener
 /// opens is the next receiver sent on the returned channel (none waiting:
-/// "does not open").
-fn app() -> (bevy_app::App, Sender<Receiver<Mat>>) {
+/// "does not open"). The first is there from the start: its frames go to
+/// the returned camera.
+fn app() -> (bevy_app::App, Sender<Receiver<Mat>>, Sender<Mat>) {
     let mut app = headless_app(Duration::from_millis(40));
     let game = plan::load(std::path::Path::new("plans/game.ron"))
         .unwrap()
@@ -75,6 +76,8 @@ fn app() -> (bevy_app::App, Sender<Receiver<Mat>>) {
         },
     );
     let (cameras, opened) = crossbeam_channel::unbounded::<Receiver<Mat>>();
+    let (camera, frames) = crossbeam_channel::unbounded();
+    cameras.send(frames).unwrap();
     app.add_plugins(VisionPlugin::with_opener(
         Box::new(move || match opened.try_recv() {
             Ok(frames) => Ok(Box::new(Scripted(frames)) as Box<dyn FrameSource>),
@@ -87,7 +90,7 @@ fn app() -> (bevy_app::App, Sender<Receiver<Mat>>) {
     app.world_mut()
         .write_message(SetGameState(GameState::Normal));
     app.update();
-    (app, cameras)
+    (app, cameras, camera)
 }
 
 fn status(app: &bevy_app::App) -> Arc<VisionStatus> {
@@ -152,9 +155,7 @@ fn a_camera_that_stops_is_reported_once_retried_and_our_robot_brakes() {
             1,
         )
         .unwrap();
-    let (mut app, cameras) = app();
-    let (camera, frames) = crossbeam_channel::unbounded();
-    cameras.send(frames).unwrap();
+    let (mut app, cameras, camera) = app();
     for _ in 0..125 {
         show(&mut app, &camera, &frame);
     }
@@ -163,6 +164,15 @@ fn a_camera_that_stops_is_reported_once_retried_and_our_robot_brakes() {
     assert!(s.delivering());
     assert_eq!((s.opens(), s.outages(), s.read()), (1, 0, 125));
     assert_eq!(app.world().resource::<VisionInput>().frames, 125);
+    // A control loop that falls behind: the channel holds two frames, the
+    // rest are dropped and counted.
+    for _ in 0..5 {
+        camera.send(frame.clone()).unwrap();
+    }
+    until("five more frames", || s.read() == 130);
+    assert_eq!(s.dropped(), 3);
+    app.update();
+    assert_eq!(app.world().resource::<VisionInput>().frames, 127);
     let sent_before = app.world().resource::<Sent>().0.len();
     assert!(sent_before > 0, "the planner acted on what vision saw");
 
