@@ -25,6 +25,7 @@ pub mod firmware;
 pub mod logging;
 pub mod plan;
 pub mod protocol;
+pub mod sim;
 pub mod suggest;
 pub mod vision;
 pub mod world;

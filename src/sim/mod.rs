@@ -1,0 +1,9 @@
+//! The simulator (DESIGN.md, "Simulation"): it replaces only the hardware
+//! edge, camera, radio and robot bodies, so everything between runs as in a
+//! real match.
+//!
+//! - [`params`]: the simulator's figures (`assets/sim.ron`);
+//! - [`physics`]: the pitch in rapier2d: walls, goals, ball, robots, arms, kicker.
+
+pub mod params;
+pub mod physics;

@@ -1,0 +1,87 @@
+//! The simulator's figures: bodies, ball, motors, camera, radio and match.
+
+use serde::{Deserialize, Serialize};
+
+/// Everything the simulator needs besides the pitch and the plans; read
+/// from `assets/sim.ron`, with these defaults for anything left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// The robot's chassis, forward x sideways, mm.
+    pub robot_size: (f64, f64),
+    /// Robot mass, kg.
+    pub robot_mass: f64,
+    /// Length of each grabber arm, mm.
+    pub arm_length: f64,
+    /// Seconds for the grabbers to go from closed to open at full power.
+    pub arm_travel_s: f64,
+    /// Ball diameter, mm.
+    pub ball_diameter: f64,
+    /// Ball mass, kg.
+    pub ball_mass: f64,
+    /// Rolling friction: the ball's speed decays at this rate, 1/s.
+    pub ball_damping: f64,
+    /// Bounce off walls and robots.
+    pub restitution: f64,
+    /// Ball speed of a full kick (100 ms or more), mm/s.
+    pub kick_speed: f64,
+    /// Encoder counts per second of a wheel at full power.
+    pub counts_per_s: f64,
+    /// Millimetres a wheel rolls per encoder count.
+    pub mm_per_count: f64,
+    /// Distance of each wheel pair from the centre, mm.
+    pub lever_mm: f64,
+    /// Each robot's wheels are this much weaker or stronger, at most
+    /// (drawn per robot from the seed).
+    pub motor_asymmetry: f64,
+    /// Relative noise on each wheel's speed, per millisecond.
+    pub motor_noise: f64,
+    /// Camera frames a second.
+    pub camera_fps: f64,
+    /// From capture to detections, s.
+    pub vision_delay: f64,
+    /// Position noise of a detection, mm (standard deviation).
+    pub position_noise: f64,
+    /// Heading noise of a detection, degrees (standard deviation).
+    pub heading_noise: f64,
+    /// Probability an object is missing from a frame.
+    pub dropout: f64,
+    /// Probability a frame shows a false ball instead of the real one.
+    pub false_ball: f64,
+    /// Probability a radio line is lost, each way.
+    pub radio_loss: f64,
+    /// Radio latency, ms.
+    pub radio_latency_ms: u64,
+    /// Length of a half, s.
+    pub half_s: f64,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            robot_size: (180.0, 200.0),
+            robot_mass: 1.5,
+            arm_length: 110.0,
+            arm_travel_s: 0.6,
+            ball_diameter: 50.0,
+            ball_mass: 0.06,
+            ball_damping: 0.5,
+            restitution: 0.6,
+            kick_speed: 2500.0,
+            counts_per_s: 120.0,
+            mm_per_count: 2.8,
+            lever_mm: 100.0,
+            motor_asymmetry: 0.05,
+            motor_noise: 0.05,
+            camera_fps: 25.0,
+            vision_delay: 0.035,
+            position_noise: 3.0,
+            heading_noise: 2.0,
+            dropout: 0.02,
+            false_ball: 0.005,
+            radio_loss: 0.03,
+            radio_latency_ms: 10,
+            half_s: 300.0,
+        }
+    }
+}
