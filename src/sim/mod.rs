@@ -3,7 +3,13 @@
 //! real match.
 //!
 //! - [`params`]: the simulator's figures (`assets/sim.ron`);
-//! - [`physics`]: the pitch in rapier2d: walls, goals, ball, robots, arms, kicker.
+//! - [`physics`]: the pitch in rapier2d: walls, goals, ball, robots, arms, kicker;
+//! - [`robot`]: the firmware model driving a body through its `Hal`;
+//! - [`camera`]: noisy, delayed detections of the true poses;
+//! - [`referee`]: goals, halves, the final whistle.
 
+pub mod camera;
 pub mod params;
 pub mod physics;
+pub mod referee;
+pub mod robot;

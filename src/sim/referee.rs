@@ -1,0 +1,153 @@
+//! The automatic referee: goals when the ball crosses a goal line inside
+//! the mouth, halves and the final whistle.
+
+use glam::DVec2;
+
+use crate::world::{Pitch, Side, TeamColor};
+
+/// What the referee calls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    /// A goal for `scorer`, into the goal on `into`.
+    Goal {
+        /// The team the goal counts for.
+        scorer: TeamColor,
+        /// The side of the goal the ball went into.
+        into: Side,
+    },
+    /// The first half is over; the teams switch sides.
+    HalfTime,
+    /// The match is over.
+    FullTime,
+}
+
+/// The other team.
+pub fn other(t: TeamColor) -> TeamColor {
+    match t {
+        TeamColor::Blue => TeamColor::Yellow,
+        TeamColor::Yellow => TeamColor::Blue,
+    }
+}
+
+/// The referee's view of the match.
+#[derive(Debug, Clone)]
+pub struct Referee {
+    /// Goals of blue and of yellow.
+    pub score: [u32; 2],
+    /// 1 or 2.
+    pub half: u8,
+    /// Seconds played in this half.
+    pub clock: f64,
+    /// The team defending the left goal.
+    pub left: TeamColor,
+    half_s: f64,
+    goal_line: f64,
+    mouth: f64,
+    over: bool,
+}
+
+/// A team's index into [`Referee::score`].
+pub fn index(t: TeamColor) -> usize {
+    match t {
+        TeamColor::Blue => 0,
+        TeamColor::Yellow => 1,
+    }
+}
+
+impl Referee {
+    /// A referee for halves of `half_s` seconds, `left` defending the left goal.
+    pub fn new(pitch: &Pitch, half_s: f64, left: TeamColor) -> Referee {
+        Referee {
+            score: [0, 0],
+            half: 1,
+            clock: 0.0,
+            left,
+            half_s,
+            goal_line: pitch.spec.length / 2.0,
+            mouth: pitch.spec.goal_mouth / 2.0,
+            over: false,
+        }
+    }
+
+    /// The team defending the goal on `side`.
+    pub fn defender_of(&self, side: Side) -> TeamColor {
+        match side {
+            Side::Left => self.left,
+            Side::Right => other(self.left),
+        }
+    }
+
+    /// Whether the match is over.
+    pub fn over(&self) -> bool {
+        self.over
+    }
+
+    /// `dt` seconds of play with the ball at `ball`.
+    pub fn observe(&mut self, dt: f64, ball: DVec2) -> Option<Call> {
+        if self.over {
+            return None;
+        }
+        self.clock += dt;
+        if ball.y.abs() < self.mouth && ball.x.abs() > self.goal_line {
+            let into = if ball.x < 0.0 {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let scorer = other(self.defender_of(into));
+            self.score[index(scorer)] += 1;
+            return Some(Call::Goal { scorer, into });
+        }
+        if self.clock + 1e-9 >= self.half_s {
+            if self.half == 1 {
+                self.half = 2;
+                self.clock = 0.0;
+                self.left = other(self.left);
+                return Some(Call::HalfTime);
+            }
+            self.over = true;
+            return Some(Call::FullTime);
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goals_count_for_the_team_not_defending_that_goal_and_halves_switch() {
+        let pitch = Pitch::built_in(0).unwrap();
+        let l = pitch.spec.length / 2.0;
+        let mut r = Referee::new(&pitch, 10.0, TeamColor::Blue);
+        assert_eq!(r.observe(0.1, DVec2::new(l - 1.0, 0.0)), None);
+        assert_eq!(
+            r.observe(0.1, DVec2::new(-l - 5.0, 0.0)),
+            Some(Call::Goal {
+                scorer: TeamColor::Yellow,
+                into: Side::Left
+            })
+        );
+        assert_eq!(r.observe(0.1, DVec2::new(l + 5.0, 900.0)), None, "wide");
+        assert_eq!(r.score, [0, 1]);
+        let calls: Vec<Call> = (0..97)
+            .filter_map(|_| r.observe(0.1, DVec2::ZERO))
+            .collect();
+        assert_eq!(calls, vec![Call::HalfTime], "after 10 s of play");
+        assert_eq!(r.left, TeamColor::Yellow, "sides switched");
+        assert_eq!(
+            r.observe(0.1, DVec2::new(-l - 5.0, 0.0)),
+            Some(Call::Goal {
+                scorer: TeamColor::Blue,
+                into: Side::Left
+            })
+        );
+        let calls: Vec<Call> = (0..200)
+            .filter_map(|_| r.observe(0.1, DVec2::ZERO))
+            .collect();
+        assert_eq!(calls, vec![Call::FullTime]);
+        assert!(r.over());
+        assert_eq!(r.score, [1, 1]);
+    }
+}
