@@ -6,9 +6,11 @@
 //! - [`physics`]: the pitch in rapier2d: walls, goals, ball, robots, arms, kicker;
 //! - [`robot`]: the firmware model driving a body through its `Hal`;
 //! - [`camera`]: noisy, delayed detections of the true poses;
-//! - [`referee`]: goals, halves, the final whistle.
+//! - [`referee`]: goals, halves, the final whistle;
+//! - [`game`]: a match: physics, robots, camera, referee and one control app per team.
 
 pub mod camera;
+pub mod game;
 pub mod params;
 pub mod physics;
 pub mod referee;

@@ -1,0 +1,298 @@
+//! A simulated match: the physics, four robots on the firmware model, the
+//! camera, the referee, and one production control app per team.
+//!
+//! Each team is an `App` with the project's own plugins (world model,
+//! planner, radios), exactly as in a real match: its radios talk over
+//! in-process channels, through the fault injector, to its robots'
+//! firmware, and it sees what the simulated camera sees. Time moves in
+//! fixed steps: one millisecond for the firmware, five for the physics, one
+//! control tick (from `tick_rate`) for the apps. Everything random draws
+//! from the seed, so a match is the same every time it is played.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use bevy_app::App;
+use glam::DVec2;
+
+use super::camera::{Camera, Seen};
+use super::params::SimParams;
+use super::physics::Physics;
+use super::referee::{Call, Referee, index, other};
+use super::robot::SimRobot;
+use crate::app::{MatchSetup, add_match_plugins, headless_app};
+use crate::comms::faults::Faults;
+use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
+use crate::firmware::profile::RobotProfile;
+use crate::plan::Plan;
+use crate::plan::plugin::ActivePlan;
+use crate::protocol::Address;
+use crate::world::{
+    GameState, Pitch, PlateColor, SetGameState, Side, SwitchSides, Team, TeamColor, WorldParams,
+};
+
+/// Physics step, ms.
+pub const PHYSICS_MS: u32 = 5;
+
+/// What a match is played with.
+#[derive(Clone)]
+pub struct MatchConfig {
+    /// The pitch.
+    pub pitch: Pitch,
+    /// World-model parameters of both teams.
+    pub world: WorldParams,
+    /// The simulator's figures.
+    pub sim: SimParams,
+    /// Our plan.
+    pub ours: Plan,
+    /// The opponents' plan.
+    pub theirs: Plan,
+    /// Our colour.
+    pub our_color: TeamColor,
+    /// The side of our goal at kickoff.
+    pub our_goal: Side,
+    /// Everything random draws from this.
+    pub seed: u64,
+}
+
+/// One team's control app and its robots.
+pub struct TeamRun {
+    /// Its colour.
+    pub color: TeamColor,
+    /// The production control loop.
+    pub app: App,
+}
+
+/// A match being played.
+pub struct Match {
+    /// The pitch in rapier.
+    pub physics: Physics,
+    /// Blue green, blue pink, yellow green, yellow pink.
+    pub robots: Vec<SimRobot>,
+    /// Ours first, then theirs.
+    pub teams: Vec<TeamRun>,
+    /// The camera.
+    pub camera: Camera,
+    /// The referee.
+    pub referee: Referee,
+    pitch: Pitch,
+    plates: [(TeamColor, PlateColor); 4],
+    defender_plate: PlateColor,
+    now_ms: u64,
+    tick_ms: u32,
+    /// The state every team was told last, from blue's view.
+    pub state: GameState,
+}
+
+/// The robot slots: each team's green then pink plate.
+const PLATES: [(TeamColor, PlateColor); 4] = [
+    (TeamColor::Blue, PlateColor::Green),
+    (TeamColor::Blue, PlateColor::Pink),
+    (TeamColor::Yellow, PlateColor::Green),
+    (TeamColor::Yellow, PlateColor::Pink),
+];
+
+impl Match {
+    /// Set up a match: robots at their kickoff places, blue to kick off.
+    pub fn new(config: MatchConfig) -> Match {
+        let MatchConfig {
+            pitch,
+            world,
+            sim,
+            ours,
+            theirs,
+            our_color,
+            our_goal,
+            seed,
+        } = config;
+        let tick_ms = (1000.0 / world.tick_rate).round().max(1.0) as u32;
+        let mut physics = Physics::new(&pitch, &sim, f64::from(PHYSICS_MS) / 1000.0);
+        let profile = RobotProfile::default();
+        let faults = Faults {
+            loss: sim.radio_loss,
+            latency: Duration::from_millis(sim.radio_latency_ms),
+            ..Faults::NONE
+        };
+        let mut robots = Vec::new();
+        let mut teams = Vec::new();
+        let left = if our_goal == Side::Left {
+            our_color
+        } else {
+            other(our_color)
+        };
+        for (color, plan) in [(our_color, ours), (other(our_color), theirs)] {
+            let goal = if color == left { Side::Left } else { Side::Right };
+            let mut radios = BTreeMap::new();
+            for (k, &(c, plate)) in PLATES.iter().enumerate() {
+                if c != color {
+                    continue;
+                }
+                let id = if plate == world.defender_plate {
+                    Address::Defender
+                } else {
+                    Address::Attacker
+                };
+                let (pc, robot) = ChannelEndpoint::pair();
+                let s = seed.wrapping_mul(31).wrapping_add(k as u64 * 7 + 1);
+                let link = Link::new(id, LinkConfig::default(), s);
+                radios.insert(
+                    id,
+                    Radio::new(link, Box::new(pc)).with_faults(faults, faults, s + 3),
+                );
+                let body = physics.add_robot(DVec2::ZERO, 0.0);
+                robots.push((k, SimRobot::new(id, profile.clone(), body, robot, &sim, s + 5)));
+            }
+            let mut app = headless_app(Duration::from_millis(u64::from(tick_ms)));
+            add_match_plugins(
+                &mut app,
+                MatchSetup {
+                    color,
+                    goal,
+                    pitch: pitch.clone(),
+                    params: world.clone(),
+                    radios: Radios(radios),
+                    plan: Some(ActivePlan::new(plan, None)),
+                    camera: None,
+                },
+            );
+            teams.push(TeamRun { color, app });
+        }
+        robots.sort_by_key(|(k, _)| *k);
+        let robots = robots.into_iter().map(|(_, r)| r).collect();
+        let mut m = Match {
+            physics,
+            robots,
+            teams,
+            camera: Camera::new(&pitch, &sim, seed.wrapping_add(99)),
+            referee: Referee::new(&pitch, sim.half_s, left),
+            plates: PLATES,
+            defender_plate: world.defender_plate,
+            pitch,
+            now_ms: 0,
+            tick_ms,
+            state: GameState::Stopped,
+        };
+        m.kickoff(TeamColor::Blue);
+        m
+    }
+
+    /// Simulated time, s.
+    pub fn now(&self) -> f64 {
+        self.now_ms as f64 / 1000.0
+    }
+
+    /// The control tick, ms.
+    pub fn tick_ms(&self) -> u32 {
+        self.tick_ms
+    }
+
+    /// Where robot slot `k` stands at a kickoff by `kicker`.
+    fn kickoff_place(&self, k: usize, kicker: TeamColor) -> (DVec2, f64) {
+        let (team, plate) = self.plates[k];
+        let l = self.pitch.spec.length / 2.0;
+        // Facing the other goal from the team's own half.
+        let s = if self.referee.left == team { -1.0 } else { 1.0 };
+        let heading = if s < 0.0 { 0.0 } else { std::f64::consts::PI };
+        let at = if plate == self.defender_plate {
+            DVec2::new(s * (l - 350.0), 0.0)
+        } else if team == kicker {
+            DVec2::new(s * 250.0, 0.0)
+        } else {
+            DVec2::new(s * 600.0, 300.0)
+        };
+        (at, heading)
+    }
+
+    /// Everything back in place, ball at the centre, `kicker` to kick off.
+    pub fn kickoff(&mut self, kicker: TeamColor) {
+        for k in 0..self.robots.len() {
+            let (at, h) = self.kickoff_place(k, kicker);
+            self.physics.place_robot(self.robots[k].body, at, h);
+        }
+        self.physics.place_ball(DVec2::ZERO, DVec2::ZERO);
+        self.tell(GameState::Kickoff(Team::Us), kicker);
+    }
+
+    /// Tell both teams the state, as `for_team` sees it.
+    fn tell(&mut self, state: GameState, for_team: TeamColor) {
+        let flip = |s: GameState| match s {
+            GameState::Kickoff(Team::Us) => GameState::Kickoff(Team::Them),
+            GameState::Kickoff(Team::Them) => GameState::Kickoff(Team::Us),
+            GameState::Penalty(Team::Us) => GameState::Penalty(Team::Them),
+            GameState::Penalty(Team::Them) => GameState::Penalty(Team::Us),
+            s => s,
+        };
+        for t in &mut self.teams {
+            let s = if t.color == for_team { state } else { flip(state) };
+            t.app.world_mut().write_message(SetGameState(s));
+        }
+        self.state = if for_team == TeamColor::Blue {
+            state
+        } else {
+            flip(state)
+        };
+    }
+
+    /// The true poses, as the camera would see them.
+    fn seen(&self) -> Vec<Seen> {
+        self.plates
+            .iter()
+            .zip(&self.robots)
+            .map(|(&(team, plate), r)| {
+                let (at, h) = r.pose(&self.physics);
+                (team, plate, at, h)
+            })
+            .collect()
+    }
+
+    /// Play one control tick; returns what the referee called.
+    pub fn tick(&mut self) -> Vec<Call> {
+        let mut calls = Vec::new();
+        for _ in 0..self.tick_ms {
+            for r in &mut self.robots {
+                r.tick_ms(&mut self.physics);
+            }
+            self.now_ms += 1;
+            if self.now_ms % u64::from(PHYSICS_MS) == 0 {
+                let dt = f64::from(PHYSICS_MS) / 1000.0;
+                for r in &mut self.robots {
+                    r.drive(&mut self.physics, dt);
+                }
+                self.physics.step();
+                if let Some(call) = self.referee.observe(dt, self.physics.ball_at()) {
+                    self.after(call);
+                    calls.push(call);
+                }
+            }
+            let seen = self.seen();
+            let now = self.now();
+            self.camera.capture(now, self.physics.ball_at(), &seen);
+        }
+        let frames = self.camera.deliver(self.now());
+        for t in &mut self.teams {
+            for d in &frames {
+                t.app.world_mut().write_message(d.clone());
+            }
+            t.app.update();
+        }
+        calls
+    }
+
+    fn after(&mut self, call: Call) {
+        match call {
+            Call::Goal { scorer, .. } => self.kickoff(other(scorer)),
+            Call::HalfTime => {
+                for t in &mut self.teams {
+                    t.app.world_mut().write_message(SwitchSides);
+                }
+                self.kickoff(TeamColor::Yellow);
+            }
+            Call::FullTime => self.tell(GameState::Stopped, TeamColor::Blue),
+        }
+    }
+
+    /// Goals of `team`.
+    pub fn goals(&self, team: TeamColor) -> u32 {
+        self.referee.score[index(team)]
+    }
+}
