@@ -166,6 +166,13 @@ impl PlanRef {
             }
         }
     }
+    /// The plan file, the first candidate that exists.
+    pub fn find(&self) -> Result<PathBuf> {
+        let tried = self.candidates();
+        let found = tried.iter().find(|p| p.is_file()).cloned();
+        let shown: Vec<_> = tried.iter().map(|p| p.display().to_string()).collect();
+        found.with_context(|| format!("plan not found: looked for {}", shown.join(" and ")))
+    }
 }
 
 /// A pitch as given on the command line.
@@ -232,17 +239,7 @@ impl MatchConfig {
                 );
             }
         }
-        let plan = match &cli.plan {
-            None => None,
-            Some(plan) => {
-                let tried = plan.candidates();
-                let found = tried.iter().find(|p| p.is_file()).cloned();
-                let shown: Vec<_> = tried.iter().map(|p| p.display().to_string()).collect();
-                Some(found.with_context(|| {
-                    format!("plan not found: looked for {}", shown.join(" and "))
-                })?)
-            }
-        };
+        let plan = cli.plan.as_ref().map(PlanRef::find).transpose()?;
         if let Some(PitchRef::File(path)) = &cli.pitch
             && !path.is_file()
         {
@@ -304,6 +301,34 @@ pub fn open_radios(config: &MatchConfig) -> Result<crate::comms::Radios> {
     Ok(radios)
 }
 
+/// The pitch given, or pitch 0.
+pub fn load_pitch(pitch: Option<&PitchRef>) -> Result<crate::world::Pitch> {
+    Ok(match pitch.unwrap_or(&PitchRef::Builtin(0)) {
+        PitchRef::Builtin(n) => crate::world::Pitch::built_in(*n)?,
+        PitchRef::File(path) => crate::world::Pitch::load(path)?,
+    })
+}
+
+/// The world parameters of `--world`, or the built-in ones.
+pub fn load_world(path: Option<&Path>) -> Result<crate::world::WorldParams> {
+    Ok(match path {
+        Some(path) => crate::world::WorldParams::parse(
+            &crate::assets::read(path)?,
+            &path.display().to_string(),
+        )?,
+        None => crate::world::WorldParams::default(),
+    })
+}
+
+/// A plan file, loaded, its warnings logged.
+pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
+    let (plan, warnings) = crate::plan::load(path)?;
+    for w in warnings {
+        tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
+    }
+    Ok(plan)
+}
+
 /// Run what the command line asks for; `Err` means exit status 2.
 pub fn run(cli: Cli) -> Result<ExitCode> {
     let levels: Vec<_> = if cli.logging.is_empty() {
@@ -327,29 +352,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         None => {
             let config = MatchConfig::resolve(&cli)?;
             let plan = match &config.plan {
-                Some(path) => {
-                    let (plan, warnings) = crate::plan::load(path)?;
-                    for w in warnings {
-                        tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
-                    }
-                    Some(crate::plan::plugin::ActivePlan::new(
-                        plan,
-                        Some(path.clone()),
-                    ))
-                }
+                Some(path) => Some(crate::plan::plugin::ActivePlan::new(
+                    load_plan(path)?,
+                    Some(path.clone()),
+                )),
                 None => None,
             };
-            let pitch = match config.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
-                PitchRef::Builtin(n) => crate::world::Pitch::built_in(*n)?,
-                PitchRef::File(path) => crate::world::Pitch::load(path)?,
-            };
-            let params = match &cli.world {
-                Some(path) => crate::world::WorldParams::parse(
-                    &crate::assets::read(path)?,
-                    &path.display().to_string(),
-                )?,
-                None => crate::world::WorldParams::default(),
-            };
+            let pitch = load_pitch(config.pitch.as_ref())?;
+            let params = load_world(cli.world.as_deref())?;
             let radios = open_radios(&config)?;
             println!("{}", config.summary());
             for (robot, radio) in &radios.0 {

@@ -1,5 +1,7 @@
-//! The simulated camera in `detections` mode: the true poses plus noise,
-//! dropouts and the occasional false ball, delivered after the vision delay.
+//! The simulated camera: in `detections` mode the true poses plus noise,
+//! dropouts and the occasional false ball; in `frames` mode rendered frames
+//! through the real vision pipeline. Either is delivered after the vision
+//! delay.
 //!
 //! Plates are reported where the camera sees them, pushed out from the
 //! nadir by their height (the world model corrects that, as it does for a
@@ -11,14 +13,34 @@ use std::collections::VecDeque;
 use glam::DVec2;
 
 use super::params::SimParams;
+use crate::vision::VisionError;
+use crate::vision::pipeline::Pipeline;
+use crate::vision::render::{Drawing, DrawnRobot, Renderer};
 use crate::world::{BallDetection, Detections, Pitch, PlateColor, RobotDetection, TeamColor};
 
 /// A robot as the camera sees it: team, plate, plate centre (mm), heading.
 pub type Seen = (TeamColor, PlateColor, DVec2, f64);
 
+/// What the simulated camera hands to the control loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum CameraMode {
+    /// The true poses plus noise.
+    #[default]
+    Detections,
+    /// Frames rendered with the vision renderer and run through the real
+    /// vision pipeline.
+    Frames,
+}
+
+/// The renderer and pipeline of `frames` mode.
+struct Optics {
+    renderer: Renderer,
+    pipeline: Pipeline,
+}
+
 /// The simulated camera.
-#[derive(Debug, Clone)]
 pub struct Camera {
+    optics: Option<Optics>,
     params: SimParams,
     rng: fastrand::Rng,
     next_frame: f64,
@@ -38,10 +60,23 @@ pub fn gauss(rng: &mut fastrand::Rng) -> f64 {
 }
 
 impl Camera {
-    /// A camera over `pitch`, drawing its noise from `seed`.
-    pub fn new(pitch: &Pitch, params: &SimParams, seed: u64) -> Camera {
+    /// A camera over `pitch` in `mode`, drawing its noise from `seed`.
+    pub fn new(
+        pitch: &Pitch,
+        params: &SimParams,
+        mode: CameraMode,
+        seed: u64,
+    ) -> Result<Camera, VisionError> {
         let c = &pitch.spec.camera;
-        Camera {
+        let optics = match mode {
+            CameraMode::Detections => None,
+            CameraMode::Frames => Some(Optics {
+                renderer: Renderer::new(pitch, None)?,
+                pipeline: Pipeline::new(pitch)?,
+            }),
+        };
+        Ok(Camera {
+            optics,
             params: params.clone(),
             rng: fastrand::Rng::with_seed(seed),
             next_frame: 0.0,
@@ -50,6 +85,39 @@ impl Camera {
             parallax: c.height / (c.height - c.plate_height),
             half: DVec2::new(pitch.spec.length / 2.0, pitch.spec.width / 2.0),
             frames: 0,
+        })
+    }
+
+    /// A rendered frame of the true poses through the vision pipeline.
+    fn through_optics(&mut self, now: f64, ball: DVec2, robots: &[Seen]) -> Option<Detections> {
+        let optics = self.optics.as_mut()?;
+        let drawing = Drawing {
+            ball: Some((ball, 1.0)),
+            robots: robots
+                .iter()
+                .map(|&(team, plate, at, heading)| DrawnRobot {
+                    team,
+                    plate,
+                    at: self.nadir + (at - self.nadir) * self.parallax,
+                    heading,
+                    scale: 1.0,
+                })
+                .collect(),
+        };
+        let seen = optics
+            .renderer
+            .render(&drawing, self.frames)
+            .and_then(|frame| optics.pipeline.process(&frame));
+        match seen {
+            Ok(seen) => Some(Detections {
+                captured_at: now,
+                ball: seen.ball,
+                robots: seen.robots,
+            }),
+            Err(e) => {
+                tracing::warn!("simulated camera: {e}");
+                None
+            }
         }
     }
 
@@ -60,6 +128,12 @@ impl Camera {
         }
         self.next_frame += 1.0 / self.params.camera_fps;
         self.frames += 1;
+        if self.optics.is_some() {
+            if let Some(d) = self.through_optics(now, ball, robots) {
+                self.queue.push_back((now + self.params.vision_delay, d));
+            }
+            return;
+        }
         let p = self.params.clone();
         let rng = &mut self.rng;
         let noisy = |at: DVec2, rng: &mut fastrand::Rng| {
@@ -129,7 +203,7 @@ mod tests {
             false_ball: 0.0,
             ..SimParams::default()
         };
-        let mut cam = Camera::new(&pitch, &p, 7);
+        let mut cam = Camera::new(&pitch, &p, CameraMode::Detections, 7).unwrap();
         let robots = [(TeamColor::Blue, PlateColor::Green, pitch.nadir, 0.5)];
         let mut got = Vec::new();
         let mut errors = Vec::new();

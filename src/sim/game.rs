@@ -15,7 +15,7 @@ use std::time::Duration;
 use bevy_app::App;
 use glam::DVec2;
 
-use super::camera::{Camera, Seen};
+use super::camera::{Camera, CameraMode, Seen};
 use super::params::SimParams;
 use super::physics::Physics;
 use super::referee::{Call, Referee, index, other};
@@ -53,6 +53,33 @@ pub struct MatchConfig {
     pub our_goal: Side,
     /// Everything random draws from this.
     pub seed: u64,
+    /// What the camera hands over.
+    pub camera: CameraMode,
+    /// Which robot slots play (blue green, blue pink, yellow green, yellow
+    /// pink); the others stand off the pitch, unseen.
+    pub playing: [bool; 4],
+    /// Whether the referee runs the match (drills score for themselves).
+    pub refereed: bool,
+}
+
+impl MatchConfig {
+    /// A refereed 2v2 match in `detections` mode, seed 1, blue defending
+    /// the left goal.
+    pub fn new(pitch: Pitch, world: WorldParams, sim: SimParams, ours: Plan, theirs: Plan) -> Self {
+        MatchConfig {
+            pitch,
+            world,
+            sim,
+            ours,
+            theirs,
+            our_color: TeamColor::Blue,
+            our_goal: Side::Left,
+            seed: 1,
+            camera: CameraMode::Detections,
+            playing: [true; 4],
+            refereed: true,
+        }
+    }
 }
 
 /// One team's control app and its robots.
@@ -61,6 +88,26 @@ pub struct TeamRun {
     pub color: TeamColor,
     /// The production control loop.
     pub app: App,
+}
+
+/// What a match has counted so far, per team (index by colour: blue 0,
+/// yellow 1).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct MatchStats {
+    /// Goals scored.
+    pub goals: [u32; 2],
+    /// Kicks that sent the ball off.
+    pub shots: [u32; 2],
+    /// Balls coming at the team's goal stopped or turned by its defender.
+    pub saves: [u32; 2],
+    /// Goals scored into the team's own goal (last touch theirs).
+    pub own_goals: [u32; 2],
+    /// Seconds the team last touched the ball.
+    pub possession_s: [f64; 2],
+    /// Wall-clock seconds spent in the team's control ticks.
+    pub control_s: [f64; 2],
+    /// Control ticks run.
+    pub ticks: u64,
 }
 
 /// A match being played.
@@ -77,11 +124,18 @@ pub struct Match {
     pub referee: Referee,
     pitch: Pitch,
     plates: [(TeamColor, PlateColor); 4],
+    playing: [bool; 4],
+    refereed: bool,
     defender_plate: PlateColor,
     now_ms: u64,
     tick_ms: u32,
     /// The state every team was told last, from blue's view.
     pub state: GameState,
+    /// The figures so far.
+    pub stats: MatchStats,
+    last_touch: Option<usize>,
+    /// A shot coming at a goal: (slot of the shooter, side of the goal).
+    threat: Option<Side>,
 }
 
 /// The robot slots: each team's green then pink plate.
@@ -94,7 +148,7 @@ const PLATES: [(TeamColor, PlateColor); 4] = [
 
 impl Match {
     /// Set up a match: robots at their kickoff places, blue to kick off.
-    pub fn new(config: MatchConfig) -> Match {
+    pub fn new(config: MatchConfig) -> Result<Match, crate::vision::VisionError> {
         let MatchConfig {
             pitch,
             world,
@@ -104,6 +158,9 @@ impl Match {
             our_color,
             our_goal,
             seed,
+            camera,
+            playing,
+            refereed,
         } = config;
         let tick_ms = (1000.0 / world.tick_rate).round().max(1.0) as u32;
         let mut physics = Physics::new(&pitch, &sim, f64::from(PHYSICS_MS) / 1000.0);
@@ -121,7 +178,11 @@ impl Match {
             other(our_color)
         };
         for (color, plan) in [(our_color, ours), (other(our_color), theirs)] {
-            let goal = if color == left { Side::Left } else { Side::Right };
+            let goal = if color == left {
+                Side::Left
+            } else {
+                Side::Right
+            };
             let mut radios = BTreeMap::new();
             for (k, &(c, plate)) in PLATES.iter().enumerate() {
                 if c != color {
@@ -140,7 +201,10 @@ impl Match {
                     Radio::new(link, Box::new(pc)).with_faults(faults, faults, s + 3),
                 );
                 let body = physics.add_robot(DVec2::ZERO, 0.0);
-                robots.push((k, SimRobot::new(id, profile.clone(), body, robot, &sim, s + 5)));
+                robots.push((
+                    k,
+                    SimRobot::new(id, profile.clone(), body, robot, &sim, s + 5),
+                ));
             }
             let mut app = headless_app(Duration::from_millis(u64::from(tick_ms)));
             add_match_plugins(
@@ -163,7 +227,9 @@ impl Match {
             physics,
             robots,
             teams,
-            camera: Camera::new(&pitch, &sim, seed.wrapping_add(99)),
+            camera: Camera::new(&pitch, &sim, camera, seed.wrapping_add(99))?,
+            playing,
+            refereed,
             referee: Referee::new(&pitch, sim.half_s, left),
             plates: PLATES,
             defender_plate: world.defender_plate,
@@ -171,9 +237,12 @@ impl Match {
             now_ms: 0,
             tick_ms,
             state: GameState::Stopped,
+            stats: MatchStats::default(),
+            last_touch: None,
+            threat: None,
         };
         m.kickoff(TeamColor::Blue);
-        m
+        Ok(m)
     }
 
     /// Simulated time, s.
@@ -206,7 +275,15 @@ impl Match {
     /// Everything back in place, ball at the centre, `kicker` to kick off.
     pub fn kickoff(&mut self, kicker: TeamColor) {
         for k in 0..self.robots.len() {
-            let (at, h) = self.kickoff_place(k, kicker);
+            let (at, h) = if self.playing[k] {
+                self.kickoff_place(k, kicker)
+            } else {
+                // Off the pitch, out of everyone's way.
+                (
+                    DVec2::new(k as f64 * 400.0, self.pitch.spec.width + 1000.0),
+                    0.0,
+                )
+            };
             self.physics.place_robot(self.robots[k].body, at, h);
         }
         self.physics.place_ball(DVec2::ZERO, DVec2::ZERO);
@@ -214,7 +291,7 @@ impl Match {
     }
 
     /// Tell both teams the state, as `for_team` sees it.
-    fn tell(&mut self, state: GameState, for_team: TeamColor) {
+    pub fn tell(&mut self, state: GameState, for_team: TeamColor) {
         let flip = |s: GameState| match s {
             GameState::Kickoff(Team::Us) => GameState::Kickoff(Team::Them),
             GameState::Kickoff(Team::Them) => GameState::Kickoff(Team::Us),
@@ -223,7 +300,11 @@ impl Match {
             s => s,
         };
         for t in &mut self.teams {
-            let s = if t.color == for_team { state } else { flip(state) };
+            let s = if t.color == for_team {
+                state
+            } else {
+                flip(state)
+            };
             t.app.world_mut().write_message(SetGameState(s));
         }
         self.state = if for_team == TeamColor::Blue {
@@ -238,7 +319,9 @@ impl Match {
         self.plates
             .iter()
             .zip(&self.robots)
-            .map(|(&(team, plate), r)| {
+            .zip(self.playing)
+            .filter(|(_, playing)| *playing)
+            .map(|((&(team, plate), r), _)| {
                 let (at, h) = r.pose(&self.physics);
                 (team, plate, at, h)
             })
@@ -249,7 +332,7 @@ impl Match {
     pub fn tick(&mut self) -> Vec<Call> {
         let mut calls = Vec::new();
         for _ in 0..self.tick_ms {
-            for r in &mut self.robots {
+            for (r, _) in self.robots.iter_mut().zip(self.playing).filter(|(_, p)| *p) {
                 r.tick_ms(&mut self.physics);
             }
             self.now_ms += 1;
@@ -258,8 +341,15 @@ impl Match {
                 for r in &mut self.robots {
                     r.drive(&mut self.physics, dt);
                 }
+                let kicks: Vec<u32> = self.robots.iter().map(|r| r.kicks).collect();
                 self.physics.step();
-                if let Some(call) = self.referee.observe(dt, self.physics.ball_at()) {
+                self.watch(dt, &kicks);
+                let call = if self.refereed {
+                    self.referee.observe(dt, self.physics.ball_at())
+                } else {
+                    None
+                };
+                if let Some(call) = call {
                     self.after(call);
                     calls.push(call);
                 }
@@ -273,14 +363,68 @@ impl Match {
             for d in &frames {
                 t.app.world_mut().write_message(d.clone());
             }
+            let started = std::time::Instant::now();
             t.app.update();
+            self.stats.control_s[index(t.color)] += started.elapsed().as_secs_f64();
         }
+        self.stats.ticks += 1;
         calls
+    }
+
+    /// Touches, shots, saves and possession after a physics step; `kicks`
+    /// are the robots' kick counts before it.
+    fn watch(&mut self, dt: f64, kicks: &[u32]) {
+        let ball = self.physics.ball_at();
+        let vel = self.physics.ball_velocity();
+        let reach = self.physics.touch_reach();
+        for (k, r) in self.robots.iter().enumerate() {
+            if r.kicks > kicks[k] {
+                self.stats.shots[index(self.plates[k].0)] += 1;
+                self.last_touch = Some(k);
+            } else if self.physics.touches(r.body, reach) {
+                // A defender meeting a ball that came at its own goal saves it.
+                if let Some(side) = self.threat
+                    && self.plates[k].1 == self.defender_plate
+                    && self.referee.defender_of(side) == self.plates[k].0
+                {
+                    self.stats.saves[index(self.plates[k].0)] += 1;
+                    self.threat = None;
+                }
+                self.last_touch = Some(k);
+            }
+        }
+        // A ball moving fast at a goal mouth is a threat until it stops or turns.
+        let l = self.pitch.spec.length / 2.0;
+        let g = self.pitch.spec.goal_mouth / 2.0;
+        self.threat = if vel.x.abs() > 300.0 {
+            let side = if vel.x < 0.0 { Side::Left } else { Side::Right };
+            let goal_x = if vel.x < 0.0 { -l } else { l };
+            let t = (goal_x - ball.x) / vel.x;
+            let y = ball.y + vel.y * t;
+            (t > 0.0 && y.abs() < g).then_some(side)
+        } else {
+            None
+        };
+        if let Some(k) = self.last_touch {
+            self.stats.possession_s[index(self.plates[k].0)] += dt;
+        }
     }
 
     fn after(&mut self, call: Call) {
         match call {
-            Call::Goal { scorer, .. } => self.kickoff(other(scorer)),
+            Call::Goal { scorer, into } => {
+                self.stats.goals[index(scorer)] += 1;
+                let conceding = self.referee.defender_of(into);
+                if self
+                    .last_touch
+                    .is_some_and(|k| self.plates[k].0 == conceding)
+                {
+                    self.stats.own_goals[index(conceding)] += 1;
+                }
+                self.last_touch = None;
+                self.threat = None;
+                self.kickoff(conceding);
+            }
             Call::HalfTime => {
                 for t in &mut self.teams {
                     t.app.world_mut().write_message(SwitchSides);
@@ -291,8 +435,69 @@ impl Match {
         }
     }
 
+    /// The slot of `team`'s robot with `plate`.
+    pub fn slot(&self, team: TeamColor, plate: PlateColor) -> usize {
+        self.plates
+            .iter()
+            .position(|&p| p == (team, plate))
+            .unwrap_or(0)
+    }
+
+    /// The slot of our defender.
+    pub fn our_defender(&self) -> usize {
+        self.slot(self.teams[0].color, self.defender_plate)
+    }
+
+    /// Only the robot in `slot` plays; the others go off the pitch.
+    pub fn playing_only(&mut self, slot: usize) {
+        self.playing = [false; 4];
+        self.playing[slot] = true;
+        for k in 0..self.robots.len() {
+            let (at, h) = if k == slot {
+                self.kickoff_place(k, self.plates[k].0)
+            } else {
+                (
+                    DVec2::new(k as f64 * 400.0, self.pitch.spec.width + 1000.0),
+                    0.0,
+                )
+            };
+            self.physics.place_robot(self.robots[k].body, at, h);
+        }
+    }
+
+    /// Whether the robot in `slot` holds the ball.
+    pub fn holds(&self, slot: usize) -> bool {
+        self.physics.robots()[self.robots[slot].body].holds
+    }
+
+    /// The pitch.
+    pub fn pitch(&self) -> &Pitch {
+        &self.pitch
+    }
+
+    /// Put the ball somewhere (mm, mm/s) for a drill.
+    pub fn place_ball(&mut self, at: DVec2, vel: DVec2) {
+        self.physics.place_ball(at, vel);
+        self.last_touch = None;
+    }
+
     /// Goals of `team`.
     pub fn goals(&self, team: TeamColor) -> u32 {
         self.referee.score[index(team)]
+    }
+
+    /// The game state in our control app.
+    pub fn our_state(&self) -> GameState {
+        self.teams[0]
+            .app
+            .world()
+            .get_resource::<GameState>()
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Whether the match is over.
+    pub fn over(&self) -> bool {
+        self.referee.over()
     }
 }

@@ -7,9 +7,11 @@
 //! - [`robot`]: the firmware model driving a body through its `Hal`;
 //! - [`camera`]: noisy, delayed detections of the true poses;
 //! - [`referee`]: goals, halves, the final whistle;
-//! - [`game`]: a match: physics, robots, camera, referee and one control app per team.
+//! - [`game`]: a match: physics, robots, camera, referee and one control app per team;
+//! - [`drill`]: the shots and grab drills.
 
 pub mod camera;
+pub mod drill;
 pub mod game;
 pub mod params;
 pub mod physics;

@@ -258,6 +258,22 @@ impl Physics {
         )
     }
 
+    /// How far from a robot's centre, along each of its axes, the ball's
+    /// centre is when the two touch (with 15 mm to spare).
+    pub fn touch_reach(&self) -> DVec2 {
+        let r = self.params.ball_diameter / 2.0 + 15.0;
+        DVec2::new(
+            self.params.robot_size.0 / 2.0,
+            self.params.robot_size.1 / 2.0,
+        ) + r
+    }
+
+    /// Whether the ball touches robot `i` (its chassis grown by `reach`).
+    pub fn touches(&self, i: usize, reach: DVec2) -> bool {
+        let b = self.ball_in_frame(i);
+        b.x.abs() <= reach.x && b.y.abs() <= reach.y
+    }
+
     /// Fire robot `i`'s kicker: a ball in front of it leaves at the kick
     /// speed along its heading. Returns whether it was kicked.
     pub fn kick(&mut self, i: usize) -> bool {
@@ -274,14 +290,17 @@ impl Physics {
         true
     }
 
-    /// Advance one step: take hold of a ball between closing arms, keep a
-    /// held ball in its pocket, and integrate.
+    /// Advance one step: take hold of a ball the closing arms reach (it is
+    /// swept into the pocket), keep a held ball there, and integrate.
     pub fn step(&mut self) {
         let hx = self.params.robot_size.0 / 2.0;
         let r = self.params.ball_diameter / 2.0;
         for i in 0..self.robots.len() {
+            // The curved arms sweep in a ball anywhere they reach ahead.
             let b = self.ball_in_frame(i);
-            let in_pocket = b.x >= hx && b.x <= hx + 75.0 && b.y.abs() < 45.0;
+            let reach = hx + self.params.arm_length + r / 2.0;
+            let half = self.params.robot_size.1 / 2.0 - 10.0;
+            let in_pocket = b.x >= hx - 10.0 && b.x <= reach && b.y.abs() < half;
             if self.robots[i].arm < 0.2 && in_pocket && !self.robots.iter().any(|o| o.holds) {
                 self.robots[i].holds = true;
             }

@@ -1,0 +1,150 @@
+//! Drills: shots at our goal for the defender to block, and balls placed
+//! at random for it to grab. Each is a match with only our defender on the
+//! pitch, no referee, the game in normal play, and the drill moving the ball.
+
+use glam::DVec2;
+
+use super::game::{Match, MatchConfig};
+use crate::vision::VisionError;
+use crate::world::{GameState, Side};
+
+/// The shots drill's figures.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct ShotsReport {
+    /// Shots fired.
+    pub shots: u32,
+    /// Shots that did not go in.
+    pub blocked: u32,
+    /// Shots the defender touched.
+    pub touched: u32,
+}
+
+/// The grab drill's figures.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct GrabReport {
+    /// Balls placed.
+    pub trials: u32,
+    /// Balls grabbed within the time allowed.
+    pub grabbed: u32,
+    /// Seconds from placing to holding, of each grab.
+    pub times: Vec<f64>,
+}
+
+/// Seconds a grab may take.
+pub const GRAB_TIMEOUT: f64 = 30.0;
+
+/// A match with only our defender, in normal play, settled on its spot.
+fn drill_match(mut config: MatchConfig) -> Result<Match, VisionError> {
+    let ours = config.our_color;
+    config.playing = [false; 4];
+    config.refereed = false;
+    let mut m = Match::new(config)?;
+    let slot = m.our_defender();
+    m.playing_only(slot);
+    m.tell(GameState::Normal, ours);
+    Ok(m)
+}
+
+fn run(m: &mut Match, seconds: f64) {
+    let ticks = (seconds * 1000.0 / f64::from(m.tick_ms())).ceil() as u32;
+    for _ in 0..ticks {
+        m.tick();
+    }
+}
+
+/// `shots` shots at our goal from random places in the other half, at
+/// 0.8 to 1.6 m/s; a shot is blocked when it has not gone in once it stops,
+/// turns back or 8 s pass.
+pub fn shots(config: MatchConfig, shots: u32) -> Result<ShotsReport, VisionError> {
+    let mut rng = fastrand::Rng::with_seed(config.seed ^ 0x5107);
+    let ours = config.our_goal;
+    let mut m = drill_match(config)?;
+    let (l, w, g) = {
+        let p = &m.pitch().spec;
+        (p.length / 2.0, p.width / 2.0, p.goal_mouth / 2.0)
+    };
+    let s = if ours == Side::Left { 1.0 } else { -1.0 };
+    let goal_x = -s * l;
+    let defender = m.our_defender();
+    let mut report = ShotsReport::default();
+    // The ball waits in the other half while the defender takes its post.
+    m.place_ball(DVec2::new(s * l * 0.6, 0.0), DVec2::ZERO);
+    run(&mut m, 6.0);
+    for _ in 0..shots {
+        let from = DVec2::new(
+            s * (l * 0.1 + rng.f64() * l * 0.7),
+            (rng.f64() * 2.0 - 1.0) * (w - 250.0),
+        );
+        let to = DVec2::new(goal_x, (rng.f64() * 2.0 - 1.0) * (g - 40.0));
+        let speed = 800.0 + rng.f64() * 800.0;
+        // Seen still for a second, then shot.
+        m.place_ball(from, DVec2::ZERO);
+        run(&mut m, 1.0);
+        m.place_ball(from, (to - from).normalize() * speed);
+        report.shots += 1;
+        let (mut scored, mut touched) = (false, false);
+        let start = m.now();
+        while m.now() - start < 8.0 {
+            m.tick();
+            let at = m.physics.ball_at();
+            let vel = m.physics.ball_velocity();
+            touched |= m
+                .physics
+                .touches(m.robots[defender].body, m.physics.touch_reach());
+            if at.x * s < -l && at.y.abs() < g {
+                scored = true;
+                break;
+            }
+            if vel.length() < 30.0 || vel.x * s > 50.0 {
+                break;
+            }
+        }
+        report.blocked += u32::from(!scored);
+        report.touched += u32::from(touched);
+    }
+    Ok(report)
+}
+
+/// `trials` balls placed at random, still; each is grabbed when our
+/// defender holds it within [`GRAB_TIMEOUT`] seconds.
+pub fn grab(config: MatchConfig, trials: u32) -> Result<GrabReport, VisionError> {
+    let mut rng = fastrand::Rng::with_seed(config.seed ^ 0x62ab);
+    let mut m = drill_match(config)?;
+    let (l, w) = {
+        let p = &m.pitch().spec;
+        (p.length / 2.0, p.width / 2.0)
+    };
+    let defender = m.our_defender();
+    let mut report = GrabReport::default();
+    run(&mut m, 1.0);
+    for _ in 0..trials {
+        // Let go of the last ball first.
+        let mut wait = 0;
+        while m.holds(defender) && wait < 150 {
+            m.tick();
+            wait += 1;
+        }
+        let (me, _) = m.robots[defender].pose(&m.physics);
+        let at = loop {
+            let p = DVec2::new(
+                (rng.f64() * 2.0 - 1.0) * (l - 300.0),
+                (rng.f64() * 2.0 - 1.0) * (w - 300.0),
+            );
+            if (p - me).length() > 400.0 {
+                break p;
+            }
+        };
+        m.place_ball(at, DVec2::ZERO);
+        report.trials += 1;
+        let start = m.now();
+        while m.now() - start < GRAB_TIMEOUT {
+            m.tick();
+            if m.holds(defender) {
+                report.grabbed += 1;
+                report.times.push(m.now() - start);
+                break;
+            }
+        }
+    }
+    Ok(report)
+}
