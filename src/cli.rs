@@ -12,6 +12,7 @@ mod plans;
 mod radio;
 mod robot;
 mod setup;
+mod sim;
 mod vision;
 
 use std::path::{Path, PathBuf};
@@ -72,6 +73,10 @@ pub struct Cli {
     #[arg(long, value_name = "FILE")]
     pub world: Option<PathBuf>,
 
+    /// The simulated match's flags.
+    #[command(flatten)]
+    pub sim: sim::SimFlags,
+
     /// A tool instead of a match.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -101,6 +106,8 @@ pub enum Command {
     /// Calibrate the camera (chessboard) or the colour ranges (samples).
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
+    /// Play simulated matches headless, in parallel, or run a drill.
+    Sim(sim::SimArgs),
 }
 
 /// A log level of the spec's `-l` list.
@@ -349,6 +356,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Explain(args)) => plans::explain(args),
         Some(Command::Vision(args)) => vision::run(args),
         Some(Command::Calibrate(cmd)) => calibrate::run(cmd),
+        Some(Command::Sim(args)) => sim::run(args),
+        None if cli.sim.sim => {
+            if cli.defender.is_some() || cli.attacker.is_some() || cli.camera.is_some() {
+                bail!("--sim simulates the radios and the camera: leave out -1, -2 and --camera");
+            }
+            sim::live(&cli)
+        }
         None => {
             let config = MatchConfig::resolve(&cli)?;
             let plan = match &config.plan {

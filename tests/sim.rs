@@ -104,3 +104,39 @@ fn explore_grab() {
         }
     }
 }
+
+#[test]
+fn explore_match() {
+    use tractor_crab::plan::plugin::Planner;
+    use tractor_crab::world::Controlled;
+    let mut m = Match::new(config(5, "plans/game.ron")).unwrap();
+    for k in 0..(90 * 30) {
+        m.tick();
+        if k % 45 == 0 {
+            let mut line = format!(
+                "t={:.1} ball {:.0?} holds {:?}",
+                m.now(),
+                m.physics.ball_at(),
+                (0..4).map(|i| m.holds(i)).collect::<Vec<_>>()
+            );
+            for t in 0..2 {
+                let color = m.teams[t].color;
+                let w = m.teams[t].app.world_mut();
+                let mut q = w.query::<(&Controlled, &Planner)>();
+                for (c, p) in q.iter(w) {
+                    line += &format!(
+                        " | {:?}{:?} {:?}",
+                        color,
+                        c.link,
+                        p.explanation.as_ref().map(|e| (
+                            e.goal.clone(),
+                            e.action.clone().unwrap_or_default(),
+                            e.instructions.clone()
+                        ))
+                    );
+                }
+            }
+            eprintln!("{line}");
+        }
+    }
+}

@@ -134,8 +134,8 @@ pub struct Match {
     /// The figures so far.
     pub stats: MatchStats,
     last_touch: Option<usize>,
-    /// A shot coming at a goal: (slot of the shooter, side of the goal).
-    threat: Option<Side>,
+    /// A ball coming at the goal on this side, and whether it was saved.
+    threat: Option<(Side, bool)>,
 }
 
 /// The robot slots: each team's green then pink plate.
@@ -363,6 +363,7 @@ impl Match {
             for d in &frames {
                 t.app.world_mut().write_message(d.clone());
             }
+            let _team = tracing::info_span!("team", color = ?t.color).entered();
             let started = std::time::Instant::now();
             t.app.update();
             self.stats.control_s[index(t.color)] += started.elapsed().as_secs_f64();
@@ -383,12 +384,12 @@ impl Match {
                 self.last_touch = Some(k);
             } else if self.physics.touches(r.body, reach) {
                 // A defender meeting a ball that came at its own goal saves it.
-                if let Some(side) = self.threat
+                if let Some((side, false)) = self.threat
                     && self.plates[k].1 == self.defender_plate
                     && self.referee.defender_of(side) == self.plates[k].0
                 {
                     self.stats.saves[index(self.plates[k].0)] += 1;
-                    self.threat = None;
+                    self.threat = Some((side, true));
                 }
                 self.last_touch = Some(k);
             }
@@ -396,7 +397,8 @@ impl Match {
         // A ball moving fast at a goal mouth is a threat until it stops or turns.
         let l = self.pitch.spec.length / 2.0;
         let g = self.pitch.spec.goal_mouth / 2.0;
-        self.threat = if vel.x.abs() > 300.0 {
+        let held = self.physics.robots().iter().any(|r| r.holds);
+        let coming = if vel.x.abs() > 300.0 && !held {
             let side = if vel.x < 0.0 { Side::Left } else { Side::Right };
             let goal_x = if vel.x < 0.0 { -l } else { l };
             let t = (goal_x - ball.x) / vel.x;
@@ -404,6 +406,12 @@ impl Match {
             (t > 0.0 && y.abs() < g).then_some(side)
         } else {
             None
+        };
+        // One threat per approach: it stays saved until the ball stops coming.
+        self.threat = match (coming, self.threat) {
+            (Some(side), Some((was, saved))) if side == was => Some((side, saved)),
+            (Some(side), _) => Some((side, false)),
+            (None, _) => None,
         };
         if let Some(k) = self.last_touch {
             self.stats.possession_s[index(self.plates[k].0)] += dt;
@@ -432,6 +440,10 @@ impl Match {
                 self.kickoff(TeamColor::Yellow);
             }
             Call::FullTime => self.tell(GameState::Stopped, TeamColor::Blue),
+            Call::BallReplaced { to } => {
+                self.physics.place_ball(to, DVec2::ZERO);
+                self.last_touch = None;
+            }
         }
     }
 

@@ -59,9 +59,9 @@ pub struct SimParams {
 impl Default for SimParams {
     fn default() -> Self {
         SimParams {
-            robot_size: (180.0, 200.0),
+            robot_size: (220.0, 220.0),
             robot_mass: 1.5,
-            arm_length: 110.0,
+            arm_length: 140.0,
             arm_travel_s: 0.6,
             ball_diameter: 50.0,
             ball_mass: 0.06,
@@ -83,5 +83,75 @@ impl Default for SimParams {
             radio_latency_ms: 10,
             half_s: 300.0,
         }
+    }
+}
+
+impl SimParams {
+    /// Read a simulator file; errors carry `file:line:col`.
+    pub fn parse(text: &str, origin: &str) -> Result<SimParams, crate::assets::AssetError> {
+        let p: SimParams = crate::assets::parse_ron(text, origin)?;
+        let bad = |field: &'static str, why: &str| {
+            Err(crate::assets::AssetError::Invalid {
+                path: origin.to_string(),
+                field,
+                reason: why.to_string(),
+            })
+        };
+        let positive = [
+            ("robot_mass", p.robot_mass),
+            ("arm_length", p.arm_length),
+            ("arm_travel_s", p.arm_travel_s),
+            ("ball_diameter", p.ball_diameter),
+            ("ball_mass", p.ball_mass),
+            ("counts_per_s", p.counts_per_s),
+            ("mm_per_count", p.mm_per_count),
+            ("lever_mm", p.lever_mm),
+            ("camera_fps", p.camera_fps),
+            ("half_s", p.half_s),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, "must be a positive number");
+            }
+        }
+        for (field, v) in [
+            ("dropout", p.dropout),
+            ("false_ball", p.false_ball),
+            ("radio_loss", p.radio_loss),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(field, "is a probability, from 0 to 1");
+            }
+        }
+        Ok(p)
+    }
+
+    /// The shipped `assets/sim.ron`.
+    pub fn built_in() -> SimParams {
+        SimParams::parse(BUILT_IN, "assets/sim.ron").unwrap_or_default()
+    }
+}
+
+/// The shipped simulator file.
+pub const BUILT_IN: &str = include_str!("../../assets/sim.ron");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_file_is_the_defaults_and_typos_are_placed() {
+        assert_eq!(
+            SimParams::parse(BUILT_IN, "sim.ron").unwrap(),
+            SimParams::default()
+        );
+        let e = SimParams::parse("(robot_mas: 1.0)", "x.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x.ron:1:") && e.contains("robot_mass"), "{e}");
+        let e = SimParams::parse("(dropout: 2.0)", "x.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("dropout"), "{e}");
     }
 }

@@ -6,7 +6,7 @@ use glam::DVec2;
 use crate::world::{Pitch, Side, TeamColor};
 
 /// What the referee calls.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Call {
     /// A goal for `scorer`, into the goal on `into`.
     Goal {
@@ -19,7 +19,19 @@ pub enum Call {
     HalfTime,
     /// The match is over.
     FullTime,
+    /// The ball sat still too long: the referee puts it back at a spot
+    /// closer to the centre.
+    BallReplaced {
+        /// Where it goes.
+        to: DVec2,
+    },
 }
+
+/// Seconds the ball may sit within [`STUCK_MM`] of one spot before the
+/// referee moves it.
+pub const STUCK_S: f64 = 10.0;
+/// How far the ball must move to count as moving, mm.
+pub const STUCK_MM: f64 = 30.0;
 
 /// The other team.
 pub fn other(t: TeamColor) -> TeamColor {
@@ -44,6 +56,7 @@ pub struct Referee {
     goal_line: f64,
     mouth: f64,
     over: bool,
+    still: (DVec2, f64),
 }
 
 /// A team's index into [`Referee::score`].
@@ -66,6 +79,7 @@ impl Referee {
             goal_line: pitch.spec.length / 2.0,
             mouth: pitch.spec.goal_mouth / 2.0,
             over: false,
+            still: (DVec2::ZERO, 0.0),
         }
     }
 
@@ -96,7 +110,19 @@ impl Referee {
             };
             let scorer = other(self.defender_of(into));
             self.score[index(scorer)] += 1;
+            self.still = (DVec2::ZERO, 0.0);
             return Some(Call::Goal { scorer, into });
+        }
+        if (ball - self.still.0).length() > STUCK_MM {
+            self.still = (ball, 0.0);
+        } else {
+            self.still.1 += dt;
+            if self.still.1 + 1e-9 >= STUCK_S {
+                // Halfway to the centre, on the same side of the pitch.
+                let to = ball * 0.5;
+                self.still = (to, 0.0);
+                return Some(Call::BallReplaced { to });
+            }
         }
         if self.clock + 1e-9 >= self.half_s {
             if self.half == 1 {
@@ -132,7 +158,7 @@ mod tests {
         assert_eq!(r.observe(0.1, DVec2::new(l + 5.0, 900.0)), None, "wide");
         assert_eq!(r.score, [0, 1]);
         let calls: Vec<Call> = (0..97)
-            .filter_map(|_| r.observe(0.1, DVec2::ZERO))
+            .filter_map(|k| r.observe(0.1, DVec2::new(f64::from(k % 2) * 100.0, 0.0)))
             .collect();
         assert_eq!(calls, vec![Call::HalfTime], "after 10 s of play");
         assert_eq!(r.left, TeamColor::Yellow, "sides switched");
@@ -144,10 +170,25 @@ mod tests {
             })
         );
         let calls: Vec<Call> = (0..200)
-            .filter_map(|_| r.observe(0.1, DVec2::ZERO))
+            .filter_map(|k| r.observe(0.1, DVec2::new(f64::from(k % 2) * 100.0, 0.0)))
             .collect();
         assert_eq!(calls, vec![Call::FullTime]);
         assert!(r.over());
         assert_eq!(r.score, [1, 1]);
+    }
+
+    #[test]
+    fn a_ball_that_sits_still_for_10_s_is_put_back_nearer_the_centre() {
+        let pitch = Pitch::built_in(0).unwrap();
+        let mut r = Referee::new(&pitch, 60.0, TeamColor::Blue);
+        let calls: Vec<(usize, Call)> = (0..250)
+            .filter_map(|k| r.observe(0.1, DVec2::new(800.0, -400.0)).map(|c| (k, c)))
+            .collect();
+        let replaced = Call::BallReplaced {
+            to: DVec2::new(400.0, -200.0),
+        };
+        // Still from the first step: 10 s later; the test leaves the ball
+        // where it was, which is a move, and 10 s after that again.
+        assert_eq!(calls, vec![(100, replaced), (201, replaced)]);
     }
 }

@@ -1,0 +1,411 @@
+//! `crab --sim` (a simulated match, live) and `crab sim` (headless matches
+//! in parallel, and drills).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use super::{Cli, PitchRef, PlanRef, load_pitch, load_plan, load_world};
+use crate::sim::camera::CameraMode;
+use crate::sim::game::{Match, MatchConfig, MatchStats};
+use crate::sim::params::SimParams;
+use crate::sim::referee::{Call, index, other};
+use crate::world::{Side, TeamColor};
+
+/// The flags of `crab --sim`.
+#[derive(Debug, Clone, Args)]
+pub struct SimFlags {
+    /// Play a simulated match: simulated camera, radio and robots, the real
+    /// control loop in between.
+    #[arg(long)]
+    pub sim: bool,
+    /// The opponents' plan [default: plans/opponents/basic.ron].
+    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse, requires = "sim")]
+    pub opponent: Option<PlanRef>,
+    /// The seed everything random in the simulation draws from.
+    #[arg(long, value_name = "S", requires = "sim")]
+    pub seed: Option<u64>,
+    /// Play this many times faster than real time.
+    #[arg(long, value_name = "X", requires = "sim")]
+    pub speed: Option<f64>,
+    /// The match's length in minutes, two halves [default: assets/sim.ron's].
+    #[arg(long, value_name = "M", requires = "sim")]
+    pub minutes: Option<f64>,
+    /// What the simulated camera hands over.
+    #[arg(long, value_enum, value_name = "MODE", requires = "sim")]
+    pub camera_mode: Option<CameraMode>,
+    /// The simulator's figures [default: assets/sim.ron].
+    #[arg(long, value_name = "FILE", requires = "sim")]
+    pub sim_file: Option<PathBuf>,
+}
+
+/// A drill of `crab sim --drill`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Drill {
+    /// Shots at our goal; the share our defender blocks.
+    Shots,
+    /// Balls placed at random; the share our defender grabs, and how fast.
+    Grab,
+}
+
+/// Arguments of `crab sim`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Our plan.
+    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    pub plan: PlanRef,
+    /// The opponents' plan [default: plans/opponents/basic.ron].
+    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    pub opponent: Option<PlanRef>,
+    /// Matches to play (match i has seed S + i).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub matches: u32,
+    /// The first match's seed.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Each match's length in minutes, two halves [default: assets/sim.ron's].
+    #[arg(long, value_name = "M")]
+    pub minutes: Option<f64>,
+    /// Matches played at once [default: the number of cores].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Write each match's figures (or the drill's) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Run a drill instead of matches.
+    #[arg(long, value_enum)]
+    pub drill: Option<Drill>,
+    /// Shots of the shots drill.
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    pub shots: u32,
+    /// Balls of the grab drill.
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub trials: u32,
+    /// The pitch: 0, 1 or a path.
+    #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
+    pub pitch: Option<PitchRef>,
+    /// What the simulated camera hands over.
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = CameraMode::Detections)]
+    pub camera_mode: CameraMode,
+    /// World-model parameters [default: assets/world.ron].
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// The simulator's figures [default: assets/sim.ron].
+    #[arg(long, value_name = "FILE")]
+    pub sim_file: Option<PathBuf>,
+}
+
+fn sim_params(file: Option<&std::path::Path>, minutes: Option<f64>) -> Result<SimParams> {
+    let mut p = match file {
+        Some(path) => SimParams::parse(&crate::assets::read(path)?, &path.display().to_string())?,
+        None => SimParams::built_in(),
+    };
+    if let Some(m) = minutes {
+        if !(m.is_finite() && m > 0.0) {
+            bail!("--minutes {m}: give a positive length, e.g. 2");
+        }
+        p.half_s = m * 30.0;
+    }
+    Ok(p)
+}
+
+fn opponent(plan: Option<&PlanRef>) -> Result<PathBuf> {
+    plan.cloned()
+        .unwrap_or(PlanRef::Path(PathBuf::from("plans/opponents/basic.ron")))
+        .find()
+        .or_else(|_| {
+            PlanRef::Path(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("plans/opponents/basic.ron"),
+            )
+            .find()
+        })
+}
+
+/// The summary line of one match's figures from our side.
+fn score_line(stats: &MatchStats, ours: TeamColor) -> String {
+    let (us, them) = (index(ours), index(other(ours)));
+    format!(
+        "{:?} {} - {} {:?}",
+        ours,
+        stats.goals[us],
+        stats.goals[them],
+        other(ours)
+    )
+}
+
+/// `crab --plan PLAN --sim`: one match, live, in real time or faster.
+pub fn live(cli: &Cli) -> Result<ExitCode> {
+    let f = &cli.sim;
+    let Some(plan) = &cli.plan else {
+        bail!("--sim needs our plan: give --plan, e.g. --plan game");
+    };
+    let ours = plan.find()?;
+    let theirs = opponent(f.opponent.as_ref())?;
+    let speed = f.speed.unwrap_or(1.0);
+    if !(speed.is_finite() && speed > 0.0) {
+        bail!("--speed {speed}: give a positive factor, e.g. 1 or 10");
+    }
+    let mut config = MatchConfig::new(
+        load_pitch(cli.pitch.as_ref())?,
+        load_world(cli.world.as_deref())?,
+        sim_params(f.sim_file.as_deref(), f.minutes)?,
+        load_plan(&ours)?,
+        load_plan(&theirs)?,
+    );
+    config.our_color = cli.color.unwrap_or(TeamColor::Blue);
+    config.our_goal = cli.goal.unwrap_or(Side::Left);
+    config.seed = f.seed.unwrap_or(1);
+    config.camera = f.camera_mode.unwrap_or_default();
+    let ours_color = config.our_color;
+    println!(
+        "simulated match: {} ({:?}) against {} ({:?}), seed {}, {} s halves, {speed}x real time, camera {:?}",
+        ours.display(),
+        ours_color,
+        theirs.display(),
+        other(ours_color),
+        config.seed,
+        config.sim.half_s,
+        config.camera
+    );
+    let mut m = Match::new(config)?;
+    let tty = std::io::stdout().is_terminal();
+    let started = Instant::now();
+    let mut shown = -1.0f64;
+    while !m.over() {
+        for call in m.tick() {
+            let text = match call {
+                Call::Goal { scorer, .. } => format!("GOAL for {scorer:?}"),
+                Call::HalfTime => "half time: sides switch".to_string(),
+                Call::FullTime => "full time".to_string(),
+                Call::BallReplaced { to } => {
+                    format!("the ball sat still: put back at ({:.0}, {:.0})", to.x, to.y)
+                }
+            };
+            if tty {
+                println!();
+            }
+            println!(
+                "{:>6.1} s  {text}: {}",
+                m.now(),
+                score_line(&m.stats, ours_color)
+            );
+        }
+        let every = if tty { 0.5 } else { 10.0 };
+        if m.now() - shown >= every {
+            shown = m.now();
+            let line = format!(
+                "{:>6.1} s  half {}  {:>5.1} s  {:<14}  {}",
+                m.now(),
+                m.referee.half,
+                m.referee.clock,
+                format!("{:?}", m.our_state()),
+                score_line(&m.stats, ours_color)
+            );
+            if tty {
+                print!("\r{line}");
+                let _ = std::io::Write::flush(&mut std::io::stdout());
+            } else {
+                println!("{line}");
+            }
+        }
+        let due = Duration::from_secs_f64(m.now() / speed);
+        if let Some(wait) = due.checked_sub(started.elapsed()) {
+            std::thread::sleep(wait);
+        }
+    }
+    if tty {
+        println!();
+    }
+    print_table(&[(m.stats.clone(), ours_color)], ours_color);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One headless match's figures.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MatchResult {
+    /// Its seed.
+    pub seed: u64,
+    /// Our colour in it.
+    pub ours: TeamColor,
+    /// Its figures.
+    pub stats: MatchStats,
+}
+
+/// `crab sim`: matches or a drill.
+pub fn run(args: &SimArgs) -> Result<ExitCode> {
+    let ours = args.plan.find()?;
+    let theirs = opponent(args.opponent.as_ref())?;
+    let mut base = MatchConfig::new(
+        load_pitch(args.pitch.as_ref())?,
+        load_world(args.world.as_deref())?,
+        sim_params(args.sim_file.as_deref(), args.minutes)?,
+        load_plan(&ours)?,
+        load_plan(&theirs)?,
+    );
+    base.camera = args.camera_mode;
+    base.seed = args.seed;
+    if let Some(drill) = args.drill {
+        return run_drill(drill, base, args);
+    }
+    if args.matches == 0 {
+        bail!("--matches 0: give at least 1");
+    }
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, args.matches as usize);
+    println!(
+        "{} matches of {} against {} ({} s halves), seeds {}..{}, {jobs} at a time",
+        args.matches,
+        ours.display(),
+        theirs.display(),
+        base.sim.half_s,
+        args.seed,
+        args.seed + u64::from(args.matches) - 1
+    );
+    let bar = indicatif::ProgressBar::new(u64::from(args.matches));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} matches, {elapsed} ({eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<MatchResult, String>>>> =
+        Mutex::new(vec![None; args.matches as usize]);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= args.matches as usize {
+                        break;
+                    }
+                    let mut config = base.clone();
+                    config.seed = args.seed + i as u64;
+                    let result = play(config).map_err(|e| e.to_string());
+                    if let Ok(mut r) = results.lock() {
+                        r[i] = Some(result);
+                    }
+                    bar.inc(1);
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let results: Vec<MatchResult> = results
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a match thread panicked"))?
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err("not played".into())))
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("a match failed: {e}"))?;
+    let rows: Vec<(MatchStats, TeamColor)> =
+        results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
+    print_table(&rows, base.our_color);
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&results)?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Play one match to the end.
+pub fn play(config: MatchConfig) -> Result<MatchResult, crate::vision::VisionError> {
+    let (seed, ours) = (config.seed, config.our_color);
+    let mut m = Match::new(config)?;
+    while !m.over() {
+        m.tick();
+    }
+    Ok(MatchResult {
+        seed,
+        ours,
+        stats: m.stats,
+    })
+}
+
+/// The table of `crab sim`: our side of every match.
+fn print_table(rows: &[(MatchStats, TeamColor)], ours: TeamColor) {
+    let (mut w, mut d, mut l) = (0, 0, 0);
+    let mut sum = [0u32; 5];
+    let (mut poss, mut control, mut ticks) = (0.0, 0.0, 0u64);
+    for (s, c) in rows {
+        let (u, t) = (index(*c), index(other(*c)));
+        match s.goals[u].cmp(&s.goals[t]) {
+            std::cmp::Ordering::Greater => w += 1,
+            std::cmp::Ordering::Equal => d += 1,
+            std::cmp::Ordering::Less => l += 1,
+        }
+        sum[0] += s.goals[u];
+        sum[1] += s.goals[t];
+        sum[2] += s.shots[u];
+        sum[3] += s.saves[u];
+        sum[4] += s.own_goals[u];
+        let total = s.possession_s[0] + s.possession_s[1];
+        if total > 0.0 {
+            poss += s.possession_s[u] / total;
+        }
+        control += s.control_s[u];
+        ticks += s.ticks;
+    }
+    let n = rows.len().max(1) as f64;
+    println!("{:<28} {}", "our team", format!("{ours:?}").to_lowercase());
+    println!("{:<28} {}", "matches", rows.len());
+    println!("{:<28} {w} / {d} / {l}", "won / drawn / lost");
+    println!("{:<28} {} / {}", "goals for / against", sum[0], sum[1]);
+    println!("{:<28} {}", "shots", sum[2]);
+    println!("{:<28} {}", "saves by our defender", sum[3]);
+    println!("{:<28} {:.0}%", "possession", poss / n * 100.0);
+    println!("{:<28} {}", "own goals", sum[4]);
+    println!(
+        "{:<28} {:.1} us",
+        "mean decision latency",
+        control / ticks.max(1) as f64 * 1e6
+    );
+}
+
+fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<ExitCode> {
+    config.our_color = TeamColor::Blue;
+    match drill {
+        Drill::Shots => {
+            let r = crate::sim::drill::shots(config, args.shots)?;
+            println!(
+                "shots drill: {} of {} shots blocked ({:.0}%), {} touched by our defender",
+                r.blocked,
+                r.shots,
+                100.0 * f64::from(r.blocked) / f64::from(r.shots.max(1)),
+                r.touched
+            );
+            write_json(args.json.as_ref(), &r)?;
+        }
+        Drill::Grab => {
+            let r = crate::sim::drill::grab(config, args.trials)?;
+            let mean = r.times.iter().sum::<f64>() / r.times.len().max(1) as f64;
+            println!(
+                "grab drill: {} of {} balls grabbed ({:.0}%) within {} s, in {mean:.1} s on average",
+                r.grabbed,
+                r.trials,
+                100.0 * f64::from(r.grabbed) / f64::from(r.trials.max(1)),
+                crate::sim::drill::GRAB_TIMEOUT
+            );
+            write_json(args.json.as_ref(), &r)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_json(path: Option<&PathBuf>, value: &impl serde::Serialize) -> Result<()> {
+    if let Some(path) = path {
+        std::fs::write(path, serde_json::to_string_pretty(value)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
