@@ -134,6 +134,7 @@ pub struct Match {
     /// The figures so far.
     pub stats: MatchStats,
     last_touch: Option<usize>,
+    kicks_seen: [u32; 4],
     /// A ball coming at the goal on this side, and whether it was saved.
     threat: Option<(Side, bool)>,
 }
@@ -239,6 +240,7 @@ impl Match {
             state: GameState::Stopped,
             stats: MatchStats::default(),
             last_touch: None,
+            kicks_seen: [0; 4],
             threat: None,
         };
         m.kickoff(TeamColor::Blue);
@@ -341,9 +343,8 @@ impl Match {
                 for r in &mut self.robots {
                     r.drive(&mut self.physics, dt);
                 }
-                let kicks: Vec<u32> = self.robots.iter().map(|r| r.kicks).collect();
                 self.physics.step();
-                self.watch(dt, &kicks);
+                self.watch(dt);
                 let call = if self.refereed {
                     self.referee.observe(dt, self.physics.ball_at())
                 } else {
@@ -372,15 +373,15 @@ impl Match {
         calls
     }
 
-    /// Touches, shots, saves and possession after a physics step; `kicks`
-    /// are the robots' kick counts before it.
-    fn watch(&mut self, dt: f64, kicks: &[u32]) {
+    /// Touches, shots, saves and possession after a physics step.
+    fn watch(&mut self, dt: f64) {
         let ball = self.physics.ball_at();
         let vel = self.physics.ball_velocity();
         let reach = self.physics.touch_reach();
         for (k, r) in self.robots.iter().enumerate() {
-            if r.kicks > kicks[k] {
-                self.stats.shots[index(self.plates[k].0)] += 1;
+            if r.kicks > self.kicks_seen[k] {
+                self.stats.shots[index(self.plates[k].0)] += r.kicks - self.kicks_seen[k];
+                self.kicks_seen[k] = r.kicks;
                 self.last_touch = Some(k);
             } else if self.physics.touches(r.body, reach) {
                 // A defender meeting a ball that came at its own goal saves it.
