@@ -56,7 +56,7 @@ impl Bench {
         for _ in 0..ms {
             self.robot.tick_ms(&mut self.physics);
             self.ms += 1;
-            if self.ms % 5 == 0 {
+            if self.ms.is_multiple_of(5) {
                 self.robot.drive(&mut self.physics, 0.005);
                 self.physics.step();
             }

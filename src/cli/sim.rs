@@ -115,16 +115,18 @@ fn sim_params(file: Option<&std::path::Path>, minutes: Option<f64>) -> Result<Si
     Ok(p)
 }
 
+/// The opponents' plan given, or `plans/opponents/basic.ron`.
 fn opponent(plan: Option<&PlanRef>) -> Result<PathBuf> {
-    plan.cloned()
-        .unwrap_or(PlanRef::Path(PathBuf::from("plans/opponents/basic.ron")))
-        .find()
-        .or_else(|_| {
-            PlanRef::Path(
-                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("plans/opponents/basic.ron"),
-            )
-            .find()
-        })
+    match plan {
+        Some(p) => p.find(),
+        None => {
+            let rel = PathBuf::from("plans/opponents/basic.ron");
+            let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(&rel);
+            PlanRef::Path(rel)
+                .find()
+                .or_else(|_| PlanRef::Path(here).find())
+        }
+    }
 }
 
 /// The summary line of one match's figures from our side.

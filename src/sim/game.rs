@@ -34,6 +34,11 @@ use crate::world::{
 /// Physics step, ms.
 pub const PHYSICS_MS: u32 = 5;
 
+/// Seconds between placing everything for a kickoff and calling it, so
+/// that both teams have seen the ball on its spot before the restart
+/// begins (a restart ends when the ball moves).
+pub const PLACEMENT_S: f64 = 1.0;
+
 /// What a match is played with.
 #[derive(Clone)]
 pub struct MatchConfig {
@@ -135,6 +140,8 @@ pub struct Match {
     pub stats: MatchStats,
     last_touch: Option<usize>,
     kicks_seen: [u32; 4],
+    /// A kickoff to call, when, and by whom.
+    pending_kickoff: Option<(u64, TeamColor)>,
     /// A ball coming at the goal on this side, and whether it was saved.
     threat: Option<(Side, bool)>,
 }
@@ -241,6 +248,7 @@ impl Match {
             stats: MatchStats::default(),
             last_touch: None,
             kicks_seen: [0; 4],
+            pending_kickoff: None,
             threat: None,
         };
         m.kickoff(TeamColor::Blue);
@@ -274,7 +282,8 @@ impl Match {
         (at, heading)
     }
 
-    /// Everything back in place, ball at the centre, `kicker` to kick off.
+    /// Everything back in place, ball at the centre, play stopped; `kicker`
+    /// kicks off [`PLACEMENT_S`] later.
     pub fn kickoff(&mut self, kicker: TeamColor) {
         for k in 0..self.robots.len() {
             let (at, h) = if self.playing[k] {
@@ -289,7 +298,8 @@ impl Match {
             self.physics.place_robot(self.robots[k].body, at, h);
         }
         self.physics.place_ball(DVec2::ZERO, DVec2::ZERO);
-        self.tell(GameState::Kickoff(Team::Us), kicker);
+        self.tell(GameState::Stopped, kicker);
+        self.pending_kickoff = Some((self.now_ms + (PLACEMENT_S * 1000.0) as u64, kicker));
     }
 
     /// Tell both teams the state, as `for_team` sees it.
@@ -338,7 +348,7 @@ impl Match {
                 r.tick_ms(&mut self.physics);
             }
             self.now_ms += 1;
-            if self.now_ms % u64::from(PHYSICS_MS) == 0 {
+            if self.now_ms.is_multiple_of(u64::from(PHYSICS_MS)) {
                 let dt = f64::from(PHYSICS_MS) / 1000.0;
                 for r in &mut self.robots {
                     r.drive(&mut self.physics, dt);
@@ -358,6 +368,12 @@ impl Match {
             let seen = self.seen();
             let now = self.now();
             self.camera.capture(now, self.physics.ball_at(), &seen);
+        }
+        if let Some((due, kicker)) = self.pending_kickoff
+            && self.now_ms >= due
+        {
+            self.pending_kickoff = None;
+            self.tell(GameState::Kickoff(Team::Us), kicker);
         }
         let frames = self.camera.deliver(self.now());
         for t in &mut self.teams {
