@@ -42,34 +42,16 @@ toolchain:
 		rustup component add rustfmt clippy; \
 	fi
 
-# Until the simulator exists, the most complete thing crab does is the radio
-# codec and the firmware model: encode a planner-sized packet, decode it back,
-# show what the robot compiles it to, reject a corrupted copy, send it to a
-# stand-in robot on a pseudo-terminal and show what the robot did, and run the
-# control loop with a few operator commands piped in.
+# A simulated match with the whole pipeline: simulated camera, radio and
+# robots (the firmware model on rapier bodies), our plans/game.ron against
+# plans/opponents/basic.ron, two minutes at ten times real time; then eight
+# such matches headless on every core, with their table.
 run: deps
 	$(CARGO) build --release
-	@echo "==> crab packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'"
-	@line=$$($(CRAB) packet encode --to 1 --from c 'GRABBER_OPEN; STRAIT -200; SPIN 90deg; KICK 100'); \
-	echo "$$line"; \
-	echo "==> crab packet decode $$line"; \
-	$(CRAB) packet decode "$$line"; \
-	echo "==> crab packet decode --json $$line"; \
-	$(CRAB) packet decode --json "$$line"; \
-	echo "==> crab packet explain $$line   (what the robot's firmware runs)"; \
-	$(CRAB) packet explain "$$line"; \
-	bad="$${line:0:5}X$${line:6}"; \
-	echo "==> crab packet decode $$bad   (one character corrupted)"; \
-	$(CRAB) packet decode "$$bad" || echo "(exit status $$?: rejected, as it should be)"; \
-	echo "==> crab robot --pty, sent that packet through the pseudo-terminal it prints"; \
-	rm -f target/robot.path; \
-	$(CRAB) robot --pty > target/robot.path 2> target/robot.log & pid=$$!; \
-	for _ in 1 2 3 4 5 6 7 8 9 10; do [ -s target/robot.path ] && break; sleep 0.2; done; \
-	printf '%s\r\n' "$$line" > "$$(head -n 1 target/robot.path)"; \
-	sleep 4; kill $$pid; wait $$pid 2>/dev/null || true; \
-	cat target/robot.log
-	@echo "==> crab --plan game --color blue --goal left --pitch 0, with operator commands on its standard input"
-	@printf 'kickoff us\nswitch\nplay\nquit\n' | $(CRAB) --plan game --color blue --goal left --pitch 0
+	@echo "==> crab --plan plans/game.ron --sim --speed 10 --minutes 2"
+	@$(CRAB) -l warning,error --plan plans/game.ron --sim --speed 10 --minutes 2
+	@echo "==> crab sim --plan game --matches 8 --minutes 2"
+	@$(CRAB) -l warning,error sim --plan game --matches 8 --minutes 2
 
 test: deps testdeps toolchain pydeps
 	$(CARGO) fmt --check
@@ -82,7 +64,7 @@ test: deps testdeps toolchain pydeps
 
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
-	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision
+	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision --bench sim
 
 clean:
 	$(CARGO) clean
