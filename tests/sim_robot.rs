@@ -91,7 +91,7 @@ fn strait_300_lands_within_30_mm_of_300_mm() {
         assert!(
             (along - 300.0).abs() < 30.0,
             "seed {seed}: {along:.1} mm along, strengths {:?}",
-            b.robot.hal.strength()
+            b.robot.hal.params.strength
         );
         assert!(
             (h2 - h).abs().to_degrees() < 8.0,

@@ -6,7 +6,9 @@
 //! weaker), rolling along the robot's right axis. The front pair sits
 //! `lever_mm` ahead of the centre and the back pair as far behind, so the
 //! mean of the pairs moves the robot sideways and their difference spins it.
-//! Deterministic: no noise.
+//! Deterministic: noise (`BodyParams::noise`, none by default) draws from
+//! the body's seed. The simulator uses it as its robots' `Hal` and hands
+//! the wheel speeds to a rigid body instead of this pose.
 
 use super::hal::{Hal, MAX_POWER, Wheel};
 
@@ -32,6 +34,8 @@ pub struct BodyParams {
     pub lever_mm: f64,
     /// Each wheel's strength (1.0 = nominal), in [`Wheel`] order.
     pub strength: [f64; 4],
+    /// Each wheel's speed varies by up to this share, anew every step.
+    pub noise: f64,
 }
 
 impl Default for BodyParams {
@@ -45,6 +49,7 @@ impl Default for BodyParams {
             mm_per_count: 2.8,
             lever_mm: 100.0,
             strength: [1.0; 4],
+            noise: 0.0,
         }
     }
 }
@@ -61,11 +66,17 @@ pub struct KinematicBody {
     wheels: [i16; 4],
     grabber: i16,
     kicker: bool,
+    rng: fastrand::Rng,
 }
 
 impl KinematicBody {
     /// A body at `pose`, clock at zero, motors off.
     pub fn new(params: BodyParams, pose: Pose) -> KinematicBody {
+        KinematicBody::seeded(params, pose, 0)
+    }
+
+    /// A body whose noise draws from `seed`.
+    pub fn seeded(params: BodyParams, pose: Pose, seed: u64) -> KinematicBody {
         KinematicBody {
             params,
             pose,
@@ -74,16 +85,25 @@ impl KinematicBody {
             wheels: [0; 4],
             grabber: 0,
             kicker: false,
+            rng: fastrand::Rng::with_seed(seed),
         }
     }
 
-    /// Move the clock on by `dt_us` microseconds, integrating the motion.
-    pub fn advance(&mut self, dt_us: u64) {
+    /// Move the clock on by `dt_us` microseconds, integrating the motion;
+    /// returns each wheel's speed over the step, counts a second.
+    pub fn advance(&mut self, dt_us: u64) -> [f64; 4] {
         let dt = dt_us as f64 / 1e6;
+        let noise = self.params.noise;
         let speed: [f64; 4] = core::array::from_fn(|i| {
+            let jitter = if noise > 0.0 {
+                1.0 + noise * (2.0 * self.rng.f64() - 1.0)
+            } else {
+                1.0
+            };
             f64::from(self.wheels[i]) / f64::from(MAX_POWER)
                 * self.params.counts_per_s
                 * self.params.strength[i]
+                * jitter
         });
         for (count, v) in self.counts.iter_mut().zip(speed) {
             *count += v * dt;
@@ -107,6 +127,7 @@ impl KinematicBody {
         self.pose.y -= sideways * dt * mid.cos();
         self.pose.heading = crate::world::geometry::wrap_angle(self.pose.heading + omega * dt);
         self.clock_us += dt_us;
+        speed
     }
 
     /// The body's clock in microseconds.

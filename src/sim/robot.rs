@@ -13,88 +13,32 @@ use glam::DVec2;
 use super::params::SimParams;
 use super::physics::Physics;
 use crate::comms::ChannelEndpoint;
-use crate::firmware::hal::{Hal, MAX_POWER};
+use crate::firmware::body::{BodyParams, KinematicBody, Pose};
 use crate::firmware::{Firmware, profile::RobotProfile};
 use crate::protocol::Address;
 
-/// The robot's hardware as the firmware sees it.
-#[derive(Debug, Clone)]
-pub struct SimHal {
-    clock_us: u64,
-    counts: [f64; 4],
-    wheels: [i16; 4],
-    grabber: i16,
-    kicker: bool,
-    strength: [f64; 4],
-    noise: f64,
-    counts_per_s: f64,
-    rng: fastrand::Rng,
-}
-
-impl SimHal {
-    /// Hardware with wheel strengths drawn within `asymmetry` of 1.
-    pub fn new(params: &SimParams, seed: u64) -> SimHal {
-        let mut rng = fastrand::Rng::with_seed(seed);
-        let a = params.motor_asymmetry;
-        let strength = std::array::from_fn(|_| 1.0 + a * (2.0 * rng.f64() - 1.0));
-        SimHal {
-            clock_us: 0,
-            counts: [0.0; 4],
-            wheels: [0; 4],
-            grabber: 0,
-            kicker: false,
-            strength,
-            noise: params.motor_noise,
-            counts_per_s: params.counts_per_s,
-            rng,
-        }
-    }
-
-    /// Each wheel's strength.
-    pub fn strength(&self) -> [f64; 4] {
-        self.strength
-    }
-
-    /// One millisecond: the wheels turn (counts per second each), the clock moves on.
-    pub fn advance_ms(&mut self) -> [f64; 4] {
-        let mut speeds = [0.0; 4];
-        for (i, s) in speeds.iter_mut().enumerate() {
-            let jitter = 1.0 + self.noise * (2.0 * self.rng.f64() - 1.0);
-            *s = f64::from(self.wheels[i]) / f64::from(MAX_POWER)
-                * self.counts_per_s
-                * self.strength[i]
-                * jitter;
-            self.counts[i] += *s / 1000.0;
-        }
-        self.clock_us += 1000;
-        speeds
-    }
-}
-
-impl Hal for SimHal {
-    fn now_ms(&self) -> u32 {
-        (self.clock_us / 1000) as u32
-    }
-    fn encoders(&self) -> [i32; 4] {
-        self.counts.map(|c| c.trunc() as i32)
-    }
-    fn set_wheels(&mut self, powers: [i16; 4]) {
-        self.wheels = powers.map(|p| p.clamp(-MAX_POWER, MAX_POWER));
-    }
-    fn set_grabber(&mut self, power: i16) {
-        self.grabber = power.clamp(-MAX_POWER, MAX_POWER);
-    }
-    fn set_kicker(&mut self, on: bool) {
-        self.kicker = on;
-    }
+/// The hardware of a robot `params` describes, as the firmware sees it:
+/// the firmware's own kinematic body, with each wheel's strength drawn
+/// within `motor_asymmetry` of 1 and `motor_noise` on every step.
+pub fn hardware(params: &SimParams, seed: u64) -> KinematicBody {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let a = params.motor_asymmetry;
+    let body = BodyParams {
+        counts_per_s: params.counts_per_s,
+        mm_per_count: params.mm_per_count,
+        lever_mm: params.lever_mm,
+        strength: std::array::from_fn(|_| 1.0 + a * (2.0 * rng.f64() - 1.0)),
+        noise: params.motor_noise,
+    };
+    KinematicBody::seeded(body, Pose::default(), rng.u64(..))
 }
 
 /// One simulated robot.
 pub struct SimRobot {
     /// Its firmware.
     pub firmware: Firmware,
-    /// Its hardware.
-    pub hal: SimHal,
+    /// Its hardware (its pose is not used: the physics has the body).
+    pub hal: KinematicBody,
     /// Its body in the physics.
     pub body: usize,
     radio: ChannelEndpoint,
@@ -119,7 +63,7 @@ impl SimRobot {
     ) -> SimRobot {
         SimRobot {
             firmware: Firmware::new(id, profile),
-            hal: SimHal::new(params, seed),
+            hal: hardware(params, seed),
             body,
             radio,
             kicker_was: false,
@@ -135,10 +79,10 @@ impl SimRobot {
     /// radio out, the kicker.
     pub fn tick_ms(&mut self, physics: &mut Physics) {
         while let Some(bytes) = self.radio.recv_raw() {
-            let now = self.hal.now_ms();
+            let now = crate::firmware::hal::Hal::now_ms(&self.hal);
             self.firmware.receive(&bytes, now);
         }
-        let s = self.hal.advance_ms();
+        let s = self.hal.advance(1000);
         for (acc, v) in self.speeds.iter_mut().zip(s) {
             *acc += v;
         }
@@ -148,10 +92,11 @@ impl SimRobot {
             self.radio.send_raw(line.to_vec());
         }
         while self.firmware.next_event().is_some() {}
-        if self.hal.kicker && !self.kicker_was && physics.kick(self.body) {
+        let kicker = self.hal.kicker();
+        if kicker && !self.kicker_was && physics.kick(self.body) {
             self.kicks += 1;
         }
-        self.kicker_was = self.hal.kicker;
+        self.kicker_was = kicker;
     }
 
     /// Hand the wheels' mean speeds since the last physics step to the body.
@@ -162,7 +107,7 @@ impl SimRobot {
         let sideways = (front + back) / 2.0;
         // Front faster than back to the right turns the robot clockwise.
         let spin = (back - front) / (2.0 * self.lever_mm);
-        physics.drive(self.body, sideways, spin, self.hal.grabber, dt);
+        physics.drive(self.body, sideways, spin, self.hal.grabber(), dt);
         self.speeds = [0.0; 4];
         self.ms = 0;
     }
