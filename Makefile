@@ -51,7 +51,7 @@ run: deps
 	@echo "==> crab --plan plans/game.ron --sim --speed 10 --minutes 2"
 	@$(CRAB) -l warning,error --plan plans/game.ron --sim --speed 10 --minutes 2
 	@echo "==> crab sim --plan game --matches 8 --minutes 2"
-	@$(CRAB) -l warning,error sim --plan game --matches 8 --minutes 2
+	@$(CRAB) sim --plan game --matches 8 --minutes 2
 
 test: deps testdeps toolchain pydeps
 	$(CARGO) fmt --check

@@ -339,7 +339,12 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
 /// Run what the command line asks for; `Err` means exit status 2.
 pub fn run(cli: Cli) -> Result<ExitCode> {
     let levels: Vec<_> = if cli.logging.is_empty() {
-        crate::logging::DEFAULT_LEVELS.to_vec()
+        if matches!(cli.command, Some(Command::Sim(_))) {
+            // Many matches at once: their game-state changes would bury the table.
+            vec![tracing::Level::WARN, tracing::Level::ERROR]
+        } else {
+            crate::logging::DEFAULT_LEVELS.to_vec()
+        }
     } else {
         cli.logging.iter().map(|l| l.level()).collect()
     };
