@@ -8,24 +8,21 @@
 //! that vanishes is reported once and reopened every 500 ms while the robot
 //! carries on.
 
-use std::io::{self, Read, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::Args;
+
 use serialport::SerialPort;
+
+use crate::comms::serial::{REOPEN_EVERY, Raw, RawInbound, SerialLine};
 
 use crate::firmware::body::{BodyParams, KinematicBody, Pose};
 use crate::firmware::{Event, Firmware, Hal, Op, RobotProfile};
 use crate::protocol::{Address, abi, text};
-
-/// The radio's serial speed.
-pub const BAUD: u32 = 115_200;
-
-/// How often a vanished device is looked for again.
-const REOPEN_EVERY: Duration = Duration::from_millis(500);
 
 /// Arguments of `crab robot`.
 #[derive(Debug, Args)]
@@ -45,116 +42,32 @@ pub struct RobotArgs {
     pub profile: Option<PathBuf>,
 }
 
-/// The serial line, and for a pty the far end kept open so the pair lives.
-struct Link {
-    port: Option<Box<dyn SerialPort>>,
-    _far_end: Option<serialport::TTYPort>,
-    device: Option<PathBuf>,
-    last_attempt: Instant,
-}
-
-impl Link {
-    fn open_device(path: &Path) -> serialport::Result<Box<dyn SerialPort>> {
-        serialport::new(path.to_string_lossy(), BAUD)
-            .timeout(Duration::from_millis(1))
-            .open()
-    }
-
-    /// Read what has arrived; `None` when the port is gone.
-    fn read(&mut self, buf: &mut [u8]) -> usize {
-        let Some(port) = self.port.as_mut() else {
-            self.reopen();
-            return 0;
-        };
-        match port.read(buf) {
-            Ok(n) => n,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::WouldBlock
-                        | io::ErrorKind::Interrupted
-                ) =>
-            {
-                0
-            }
-            Err(e) => {
-                self.lost(&e.to_string());
-                0
-            }
-        }
-    }
-
-    fn write(&mut self, line: &[u8]) {
-        if let Some(port) = self.port.as_mut()
-            && let Err(e) = port.write_all(line).and_then(|()| port.flush())
-        {
-            self.lost(&e.to_string());
-        }
-    }
-
-    fn lost(&mut self, why: &str) {
-        match &self.device {
-            Some(path) => tracing::error!(
-                "serial device {} failed ({why}); retrying every {} ms",
-                path.display(),
-                REOPEN_EVERY.as_millis()
-            ),
-            None => tracing::error!("pseudo-terminal failed: {why}"),
-        }
-        self.port = None;
-        self.last_attempt = Instant::now();
-    }
-
-    fn reopen(&mut self) {
-        let Some(path) = &self.device else { return };
-        if self.last_attempt.elapsed() < REOPEN_EVERY {
-            return;
-        }
-        self.last_attempt = Instant::now();
-        if let Ok(port) = Link::open_device(path) {
-            tracing::info!("serial device {} is back", path.display());
-            self.port = Some(port);
-        }
-    }
-}
-
 /// Run the robot until interrupted.
 pub fn run(args: &RobotArgs) -> Result<ExitCode> {
     let profile = match &args.profile {
         Some(path) => RobotProfile::load(path)?,
         None => RobotProfile::default(),
     };
-    let mut link = if args.pty {
-        let (mut near, far) =
-            serialport::TTYPort::pair().context("making a pseudo-terminal pair")?;
-        near.set_timeout(Duration::from_millis(1))?;
+    // For a pty, the far end is kept open so that the pair lives.
+    let (link, _far_end, name) = if args.pty {
+        let (near, far) = serialport::TTYPort::pair().context("making a pseudo-terminal pair")?;
         let path = far.name().context("the pseudo-terminal has no path")?;
         println!("{path}");
         io::stdout().flush()?;
-        Link {
-            port: Some(Box::new(near)),
-            _far_end: Some(far),
-            device: None,
-            last_attempt: Instant::now(),
-        }
+        let line = SerialLine::<Raw>::from_port(Box::new(near), "the pseudo-terminal")?;
+        (line, Some(far), "pseudo-terminal".to_string())
     } else {
         let path = args
             .device
             .clone()
             .context("--device or --pty is required")?;
-        let port = Link::open_device(&path).with_context(|| {
+        let line = SerialLine::<Raw>::open_framed(&path).with_context(|| {
             format!(
                 "cannot open serial device {}; list candidates with `ls /dev/ttyACM* /dev/ttyUSB*`",
                 path.display()
             )
         })?;
-        Link {
-            port: Some(port),
-            _far_end: None,
-            device: Some(path),
-            last_attempt: Instant::now(),
-        }
+        (line, None, format!("serial device {}", path.display()))
     };
     tracing::info!(
         "robot {} ({}) running the {} profile",
@@ -166,16 +79,28 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode> {
     let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
     let started = Instant::now();
     let mut last_pose_log = 0u32;
-    let mut buf = [0u8; 256];
     loop {
-        let n = link.read(&mut buf);
+        let mut heard = false;
         let elapsed_us = started.elapsed().as_micros() as u64;
         body.advance(elapsed_us.saturating_sub(body.clock_us()));
-        firmware.receive(&buf[..n], body.now_ms());
+        while let Some(inbound) = link.read_raw() {
+            heard = true;
+            match inbound {
+                RawInbound::Bytes(bytes) => firmware.receive(&bytes, body.now_ms()),
+                RawInbound::Lost(why) if args.pty => {
+                    tracing::error!("{name} failed: {why}")
+                }
+                RawInbound::Lost(why) => tracing::error!(
+                    "{name} failed ({why}); retrying every {} ms",
+                    REOPEN_EVERY.as_millis()
+                ),
+                RawInbound::Back => tracing::info!("{name} is back"),
+            }
+        }
         firmware.step(&mut body);
         while let Some(line) = firmware.next_output() {
             tracing::info!("sent {}", String::from_utf8_lossy(&line).trim_end());
-            link.write(&line);
+            link.write_raw(line.to_vec());
         }
         while let Some(event) = firmware.next_event() {
             log_event(&event, &body);
@@ -185,7 +110,8 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode> {
             last_pose_log = now;
             log_pose(&body);
         }
-        if n == 0 && link.port.is_none() {
+        if !heard {
+            // One main loop a millisecond, as on the Arduino.
             std::thread::sleep(Duration::from_millis(1));
         }
     }
