@@ -1,7 +1,7 @@
 //! Builds the App: the control stages in their one fixed order, and the schedule.
 //!
 //! One tick runs `PreUpdate: Ingest`, then `Update: Smooth, Assess, Decide,
-//! Act`, then `PostUpdate: Transmit` (see DESIGN.md). Feature plugins add
+//! Act`, then `PostUpdate: Transmit, Report` (see DESIGN.md). Feature plugins add
 //! systems only into these sets; they are chained here and nowhere else.
 //! Logic reads bevy `Time`: live runs advance it from the real clock, tests
 //! and the simulator by fixed steps ([`headless_app`]).
@@ -27,6 +27,8 @@ pub enum ControlSystems {
     Act,
     /// Instructions onto the radio links.
     Transmit,
+    /// What the tick did, to those watching (the console).
+    Report,
 }
 
 /// Orders the control stages.
@@ -46,7 +48,10 @@ impl Plugin for StagesPlugin {
                 )
                     .chain(),
             )
-            .configure_sets(PostUpdate, ControlSystems::Transmit);
+            .configure_sets(
+                PostUpdate,
+                (ControlSystems::Transmit, ControlSystems::Report).chain(),
+            );
     }
 }
 

@@ -73,6 +73,19 @@ pub struct Cli {
     #[arg(long, value_name = "FILE")]
     pub world: Option<PathBuf>,
 
+    /// Serve the operator console on this address [default: 127.0.0.1:7878].
+    #[arg(long, value_name = "ADDR")]
+    pub console: Option<std::net::SocketAddr>,
+
+    /// Run without the operator console.
+    #[arg(long, conflicts_with_all = ["console", "console_token"])]
+    pub no_console: bool,
+
+    /// The token every console request must carry; needed to bind any
+    /// address but loopback.
+    #[arg(long, value_name = "TOKEN")]
+    pub console_token: Option<String>,
+
     /// The simulated match's flags.
     #[command(flatten)]
     pub sim: sim::SimFlags,
@@ -336,6 +349,33 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
     Ok(plan)
 }
 
+/// Start the operator console the flags ask for, and say where it is. The
+/// default address in use is a warning (the match goes on without it); an
+/// address given that cannot be bound is an error.
+pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console>> {
+    use crate::console::{ConsoleConfig, DEFAULT_ADDR, plugin::Console};
+    if cli.no_console {
+        return Ok(None);
+    }
+    let asked = cli.console.is_some();
+    let addr = match cli.console {
+        Some(a) => a,
+        None => DEFAULT_ADDR.parse()?,
+    };
+    let config = ConsoleConfig::new(addr, cli.console_token.clone())?;
+    match Console::start(&config) {
+        Ok(c) => {
+            println!("operator console: {}", c.url(config.token.as_deref()));
+            Ok(Some(c))
+        }
+        Err(e) if !asked => {
+            tracing::warn!("{e}; no console in this run (give --console ADDR for another)");
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// Run what the command line asks for; `Err` means exit status 2.
 pub fn run(cli: Cli) -> Result<ExitCode> {
     let levels: Vec<_> = if cli.logging.is_empty() {
@@ -370,6 +410,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         }
         None => {
             let config = MatchConfig::resolve(&cli)?;
+            let console = start_console(&cli)?;
             let plan = match &config.plan {
                 Some(path) => Some(crate::plan::plugin::ActivePlan::new(
                     load_plan(path)?,
@@ -415,7 +456,11 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 plan,
                 camera: cli.camera.clone(),
             };
-            let exit = crate::app::live_app(setup).run();
+            let mut app = crate::app::live_app(setup);
+            if let Some(c) = console {
+                app.add_plugins(crate::console::plugin::ConsolePlugin::new(c));
+            }
+            let exit = app.run();
             Ok(if exit.is_success() {
                 ExitCode::SUCCESS
             } else {

@@ -21,6 +21,7 @@ pub mod app;
 pub mod assets;
 pub mod cli;
 pub mod comms;
+pub mod console;
 pub mod firmware;
 pub mod logging;
 pub mod plan;

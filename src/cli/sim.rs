@@ -176,6 +176,11 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
         config.camera
     );
     let mut m = Match::new(config)?;
+    if let Some(c) = super::start_console(cli)? {
+        m.teams[0]
+            .app
+            .add_plugins(crate::console::plugin::ConsolePlugin::new(c));
+    }
     let tty = std::io::stdout().is_terminal();
     let started = Instant::now();
     let mut shown = -1.0f64;

@@ -1,0 +1,87 @@
+//! The operator console: a web page served by `crab` itself to run a match
+//! and watch the pitch (spec section 2.1's game-state buttons, grown up).
+//!
+//! - [`control`]: what a request may ask for, and when it is allowed;
+//! - [`snapshot`]: the state the page is sent, built from the world;
+//! - [`server`]: the HTTP and WebSocket server (axum, its own thread);
+//! - [`plugin`]: the ECS side: publish snapshots, apply requests.
+//!
+//! The server never blocks a tick: the ECS publishes a snapshot after each
+//! tick into shared memory and drains the requests the server queued.
+
+pub mod control;
+pub mod plugin;
+pub mod server;
+pub mod snapshot;
+
+use std::net::SocketAddr;
+
+use thiserror::Error;
+
+/// Where the console listens, and the token it wants.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConsoleConfig {
+    /// The address to bind.
+    pub addr: SocketAddr,
+    /// Every request must carry this, when set.
+    pub token: Option<String>,
+}
+
+/// The default address: loopback only.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:7878";
+
+/// What can go wrong with the console.
+#[derive(Debug, Error)]
+pub enum ConsoleError {
+    /// A non-loopback address without a token.
+    #[error(
+        "--console {0} is reachable from other machines: give --console-token TOKEN, \
+         or bind 127.0.0.1"
+    )]
+    NeedsToken(SocketAddr),
+    /// A token that cannot be typed into a URL or header.
+    #[error("--console-token: use 8 to 128 letters, digits, `-` or `_`")]
+    BadToken,
+    /// The address cannot be bound.
+    #[error("the console cannot listen on {addr}: {reason}")]
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl ConsoleConfig {
+    /// Check the settings: any address but loopback needs a token.
+    pub fn new(addr: SocketAddr, token: Option<String>) -> Result<ConsoleConfig, ConsoleError> {
+        if let Some(t) = &token
+            && !(8..=128).contains(&t.len())
+                | !t.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(ConsoleError::BadToken);
+        }
+        if !addr.ip().is_loopback() && token.is_none() {
+            return Err(ConsoleError::NeedsToken(addr));
+        }
+        Ok(ConsoleConfig { addr, token })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_loopback_goes_without_a_token() {
+        let a = |s: &str| s.parse::<SocketAddr>().unwrap();
+        assert!(ConsoleConfig::new(a("127.0.0.1:7878"), None).is_ok());
+        assert!(ConsoleConfig::new(a("[::1]:7878"), None).is_ok());
+        let e = ConsoleConfig::new(a("0.0.0.0:7878"), None).unwrap_err();
+        assert!(e.to_string().contains("--console-token"), "{e}");
+        assert!(ConsoleConfig::new(a("0.0.0.0:7878"), Some("s3cret-token".into())).is_ok());
+        assert!(ConsoleConfig::new(a("127.0.0.1:1"), Some("short".into())).is_err());
+        assert!(ConsoleConfig::new(a("127.0.0.1:1"), Some("has space in".into())).is_err());
+    }
+}

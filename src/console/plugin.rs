@@ -1,0 +1,207 @@
+//! The console's ECS side: requests from the page are applied in `Ingest`,
+//! and a snapshot of the world is published in `Report`, so the server
+//! never waits for a tick nor a tick for the server.
+
+use std::net::SocketAddr;
+use std::sync::{Arc, Mutex, RwLock};
+
+use bevy_app::{App, Plugin, PostUpdate, PreUpdate};
+use bevy_ecs::prelude::*;
+use bevy_time::Time;
+use crossbeam_channel::Receiver;
+
+use super::control::{self, Control};
+use super::server::{self, Shared};
+use super::snapshot::{Decision, LinkView, RobotView, Snapshot, Tracked, freshness, state_words};
+use super::{ConsoleConfig, ConsoleError};
+use crate::app::ControlSystems;
+use crate::comms::LinkStats;
+use crate::plan::plugin::Planner;
+use crate::world::systems::OurColor;
+use crate::world::{
+    Ball, Controlled, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides, SwitchSides,
+    Tracking, Velocity,
+};
+
+/// A running console: where it listens, and its end of the channels.
+#[derive(Resource)]
+pub struct Console {
+    /// The address it listens on (the port is real even when 0 was asked).
+    pub addr: SocketAddr,
+    latest: Arc<RwLock<(Arc<String>, GameState)>>,
+    requests: Receiver<Control>,
+}
+
+impl Console {
+    /// Bind the address and start the server.
+    pub fn start(config: &ConsoleConfig) -> Result<Console, ConsoleError> {
+        let bind = |e: std::io::Error| ConsoleError::Bind {
+            addr: config.addr,
+            reason: e.to_string(),
+        };
+        let listener = std::net::TcpListener::bind(config.addr).map_err(bind)?;
+        let latest = Arc::new(RwLock::new((
+            Arc::new("{}".to_string()),
+            GameState::Stopped,
+        )));
+        let (tx, requests) = crossbeam_channel::unbounded();
+        let shared = Shared {
+            latest: latest.clone(),
+            requests: tx,
+            token: config.token.clone(),
+        };
+        let addr = server::spawn(listener, shared).map_err(bind)?;
+        Ok(Console {
+            addr,
+            latest,
+            requests,
+        })
+    }
+
+    /// The page's address, with the token when there is one.
+    pub fn url(&self, token: Option<&str>) -> String {
+        match token {
+            Some(t) => format!("http://{}/?token={t}", self.addr),
+            None => format!("http://{}/", self.addr),
+        }
+    }
+}
+
+/// Adds a started [`Console`] to a match app.
+pub struct ConsolePlugin {
+    console: Mutex<Option<Console>>,
+}
+
+impl ConsolePlugin {
+    /// The plugin of a console already started.
+    pub fn new(console: Console) -> ConsolePlugin {
+        ConsolePlugin {
+            console: Mutex::new(Some(console)),
+        }
+    }
+}
+
+impl Plugin for ConsolePlugin {
+    fn build(&self, app: &mut App) {
+        let Some(console) = self.console.lock().ok().and_then(|mut c| c.take()) else {
+            return;
+        };
+        app.insert_resource(console)
+            .add_systems(
+                PreUpdate,
+                apply_console_requests.in_set(ControlSystems::Ingest),
+            )
+            .add_systems(PostUpdate, publish_snapshot.in_set(ControlSystems::Report));
+    }
+}
+
+/// The page's requests into messages, checked against the state now.
+pub fn apply_console_requests(
+    console: Res<Console>,
+    state: Res<GameState>,
+    mut states: MessageWriter<SetGameState>,
+    mut switches: MessageWriter<SwitchSides>,
+) {
+    while let Ok(request) = console.requests.try_recv() {
+        if let Err(refusal) = control::allowed(*state, request) {
+            tracing::warn!("console: {request:?} refused: {}", refusal.reason);
+            continue;
+        }
+        tracing::info!("console: {request:?}");
+        match request {
+            Control::Set(s) => {
+                states.write(SetGameState(s));
+            }
+            Control::Switch => {
+                switches.write(SwitchSides);
+            }
+        }
+    }
+}
+
+fn tracked(pose: &Pose, velocity: &Velocity, tracking: &Tracking) -> Tracked {
+    Tracked {
+        at: pose.pitch.to_array(),
+        velocity: velocity.pitch.to_array(),
+        raw: tracking.raw.map(|r| r.to_array()),
+        freshness: freshness(tracking.freshness),
+    }
+}
+
+/// The world after this tick, as JSON for the page.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn publish_snapshot(
+    console: Res<Console>,
+    time: Res<Time>,
+    state: Res<GameState>,
+    ours: Res<OurColor>,
+    sides: Res<Sides>,
+    pitch: Res<Pitch>,
+    links: Option<Res<LinkStats>>,
+    ball: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
+    robots: Query<(
+        &Robot,
+        &Pose,
+        &Velocity,
+        &Heading,
+        &Tracking,
+        Option<&Controlled>,
+        Option<&Planner>,
+    )>,
+) {
+    let Ok((bp, bv, bt)) = ball.single() else {
+        return;
+    };
+    let robots = robots
+        .iter()
+        .map(|(r, p, v, h, t, c, planner)| RobotView {
+            team: r.team,
+            plate: r.plate,
+            tracked: tracked(p, v, t),
+            heading_deg: h.pitch.to_degrees(),
+            link: c.map(|c| c.link.to_string()),
+            decision: planner.and_then(|p| {
+                p.explanation.as_ref().map(|e| Decision {
+                    goal: e.goal.clone(),
+                    action: e.action.clone(),
+                    instructions: e.instructions.clone(),
+                    at: p.last_decision_at,
+                })
+            }),
+        })
+        .collect();
+    let links = links
+        .map(|l| {
+            l.0.iter()
+                .map(|(robot, s)| LinkView {
+                    robot: robot.to_string(),
+                    rtt_ms: s.rtt.mean().map(|d| d.as_secs_f64() * 1000.0),
+                    sent: s.sent,
+                    resent: s.resent,
+                    last_debug: s.last_debug.clone(),
+                    last_error: s.last_error.clone(),
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let snapshot = Snapshot {
+        time: time.elapsed_secs_f64(),
+        state: state_words(*state),
+        enabled: control::enabled(*state),
+        ours: ours.0,
+        our_goal: sides.our_goal,
+        pitch: [pitch.spec.length, pitch.spec.width],
+        goal_mouth: pitch.spec.goal_mouth,
+        ball: tracked(bp, bv, bt),
+        robots,
+        links,
+    };
+    match serde_json::to_string(&snapshot) {
+        Ok(json) => {
+            if let Ok(mut l) = console.latest.write() {
+                *l = (Arc::new(json), *state);
+            }
+        }
+        Err(e) => tracing::warn!("console: snapshot not sent: {e}"),
+    }
+}

@@ -1,0 +1,179 @@
+//! The console's HTTP and WebSocket server: axum on a thread of its own.
+//!
+//! - `GET /`: the page;
+//! - `GET /api/state`: the latest snapshot, JSON;
+//! - `POST /api/command` with `{"command": "kickoff us"}`: a game command,
+//!   queued for the next tick (202), refused with 400 (not a command), 409
+//!   (not now), 413 (too big) or 415/422 (not that JSON);
+//! - `GET /ws`: a WebSocket sending the snapshot 20 times a second.
+//!
+//! With a token, every request must carry it, as `Authorization: Bearer
+//! TOKEN` or `?token=TOKEN` (the page passes it on); without it, 401.
+
+use std::net::SocketAddr;
+use std::sync::{Arc, RwLock};
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{DefaultBodyLimit, Request as HttpRequest, State};
+use axum::http::{StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::{get, post};
+use crossbeam_channel::Sender;
+
+use super::control::{self, Control, Request};
+use crate::world::GameState;
+
+/// The page.
+pub const PAGE: &str = include_str!("../../assets/console/index.html");
+
+/// What the server shares with the control loop.
+#[derive(Clone)]
+pub struct Shared {
+    /// The latest snapshot as JSON, and the game state it shows.
+    pub latest: Arc<RwLock<(Arc<String>, GameState)>>,
+    /// Requests for the next tick.
+    pub requests: Sender<Control>,
+    /// The token every request must carry, if any.
+    pub token: Option<String>,
+}
+
+fn json_error(status: StatusCode, reason: &str) -> Response {
+    let body = serde_json::json!({ "error": reason }).to_string();
+    (status, [(header::CONTENT_TYPE, "application/json")], body).into_response()
+}
+
+async fn auth(State(s): State<Shared>, req: HttpRequest, next: Next) -> Response {
+    let Some(token) = &s.token else {
+        return next.run(req).await;
+    };
+    let bearer = req
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "));
+    let query = req.uri().query().and_then(|q| {
+        q.split('&')
+            .find_map(|kv| kv.strip_prefix("token="))
+            .map(str::to_string)
+    });
+    if bearer == Some(token.as_str()) || query.as_deref() == Some(token.as_str()) {
+        next.run(req).await
+    } else {
+        json_error(
+            StatusCode::UNAUTHORIZED,
+            "this console wants its token: ?token=... or Authorization: Bearer ...",
+        )
+    }
+}
+
+async fn page() -> Html<&'static str> {
+    Html(PAGE)
+}
+
+async fn state(State(s): State<Shared>) -> Response {
+    let json = s
+        .latest
+        .read()
+        .map(|l| l.0.clone())
+        .unwrap_or_else(|p| p.into_inner().0.clone());
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        json.as_str().to_string(),
+    )
+        .into_response()
+}
+
+async fn command(
+    State(s): State<Shared>,
+    body: Result<axum::Json<Request>, axum::extract::rejection::JsonRejection>,
+) -> Response {
+    let axum::Json(req) = match body {
+        Ok(b) => b,
+        Err(e) => return json_error(e.status(), &e.body_text()),
+    };
+    let current = s
+        .latest
+        .read()
+        .map(|l| l.1)
+        .unwrap_or_else(|p| p.into_inner().1);
+    match control::read(&req.command).and_then(|c| control::allowed(current, c).map(|()| c)) {
+        Ok(c) => {
+            let _ = s.requests.send(c);
+            let body = serde_json::json!({ "queued": req.command.trim() }).to_string();
+            (
+                StatusCode::ACCEPTED,
+                [(header::CONTENT_TYPE, "application/json")],
+                body,
+            )
+                .into_response()
+        }
+        Err(refusal) => json_error(
+            StatusCode::from_u16(refusal.status).unwrap_or(StatusCode::BAD_REQUEST),
+            &refusal.reason,
+        ),
+    }
+}
+
+async fn ws(State(s): State<Shared>, upgrade: WebSocketUpgrade) -> Response {
+    upgrade.on_upgrade(move |socket| stream(socket, s))
+}
+
+/// Send the latest snapshot every 50 ms until the page goes.
+async fn stream(mut socket: WebSocket, s: Shared) {
+    let mut every = tokio::time::interval(Duration::from_millis(50));
+    loop {
+        every.tick().await;
+        let json = s
+            .latest
+            .read()
+            .map(|l| l.0.clone())
+            .unwrap_or_else(|p| p.into_inner().0.clone());
+        if socket
+            .send(Message::Text(json.as_str().to_string().into()))
+            .await
+            .is_err()
+        {
+            return;
+        }
+    }
+}
+
+/// The routes, with the token check and a 4 KiB body limit.
+pub fn router(shared: Shared) -> Router {
+    Router::new()
+        .route("/", get(page))
+        .route("/api/state", get(state))
+        .route("/api/command", post(command))
+        .route("/ws", get(ws))
+        .layer(DefaultBodyLimit::max(4096))
+        .layer(middleware::from_fn_with_state(shared.clone(), auth))
+        .with_state(shared)
+}
+
+/// Serve on `listener` (already bound) on a thread of its own.
+pub fn spawn(listener: std::net::TcpListener, shared: Shared) -> std::io::Result<SocketAddr> {
+    let addr = listener.local_addr()?;
+    listener.set_nonblocking(true)?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_io()
+        .enable_time()
+        .build()?;
+    std::thread::Builder::new()
+        .name("console".into())
+        .spawn(move || {
+            runtime.block_on(async move {
+                match tokio::net::TcpListener::from_std(listener) {
+                    Ok(l) => {
+                        if let Err(e) = axum::serve(l, router(shared)).await {
+                            tracing::error!("console: {e}");
+                        }
+                    }
+                    Err(e) => tracing::error!("console: {e}"),
+                }
+            });
+        })?;
+    Ok(addr)
+}

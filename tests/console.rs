@@ -1,0 +1,262 @@
+//! The operator console against a simulated run and a headless match:
+//! snapshots over HTTP and WebSocket, game commands into the ECS, bad
+//! requests refused without effect, and the token.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::Path;
+use std::time::Duration;
+
+use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
+use tractor_crab::comms::Radios;
+use tractor_crab::console::ConsoleConfig;
+use tractor_crab::console::plugin::{Console, ConsolePlugin};
+use tractor_crab::sim::game::{Match, MatchConfig};
+use tractor_crab::sim::params::SimParams;
+use tractor_crab::world::{GameState, Pitch, Side, Team, TeamColor, WorldParams};
+
+fn console(token: Option<&str>) -> Console {
+    let config =
+        ConsoleConfig::new("127.0.0.1:0".parse().unwrap(), token.map(String::from)).unwrap();
+    Console::start(&config).unwrap()
+}
+
+/// One HTTP/1.1 request; the status and the body.
+fn http(addr: SocketAddr, method: &str, path: &str, headers: &[&str], body: &str) -> (u16, String) {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let mut req = format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n");
+    for h in headers {
+        req += &format!("{h}\r\n");
+    }
+    req += &format!("Content-Length: {}\r\n\r\n{body}", body.len());
+    s.write_all(req.as_bytes()).unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    let status = out[9..12].parse().unwrap();
+    let body = out
+        .split_once("\r\n\r\n")
+        .map(|(_, b)| b.to_string())
+        .unwrap_or_default();
+    (status, body)
+}
+
+fn post(addr: SocketAddr, body: &str) -> (u16, String) {
+    http(
+        addr,
+        "POST",
+        "/api/command",
+        &["Content-Type: application/json"],
+        body,
+    )
+}
+
+/// A headless match with our console, one tick in.
+fn match_app(console: Console) -> bevy_app::App {
+    let mut app = headless_app(Duration::from_millis(33));
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            color: TeamColor::Blue,
+            goal: Side::Left,
+            pitch: Pitch::built_in(0).unwrap(),
+            params: WorldParams::default(),
+            radios: Radios::default(),
+            plan: None,
+            camera: None,
+        },
+    );
+    app.add_plugins(ConsolePlugin::new(console));
+    app.update();
+    app
+}
+
+fn state(app: &bevy_app::App) -> GameState {
+    *app.world().resource::<GameState>()
+}
+
+#[test]
+fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
+    let plan = |p: &str| tractor_crab::plan::load(Path::new(p)).unwrap().0;
+    let mut m = Match::new(MatchConfig::new(
+        Pitch::built_in(0).unwrap(),
+        WorldParams::default(),
+        SimParams::default(),
+        plan("plans/game.ron"),
+        plan("plans/opponents/basic.ron"),
+    ))
+    .unwrap();
+    let c = console(None);
+    let addr = c.addr;
+    m.teams[0].app.add_plugins(ConsolePlugin::new(c));
+    for _ in 0..60 {
+        m.tick();
+    }
+    let (status, body) = http(addr, "GET", "/api/state", &[], "");
+    assert_eq!(status, 200, "{body}");
+    let v: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(v["ours"], "blue");
+    assert_eq!(v["robots"].as_array().unwrap().len(), 4);
+    assert!(v["time"].as_f64().unwrap() > 1.9, "{}", v["time"]);
+    assert_eq!(v["ball"]["freshness"], "fresh");
+    assert_eq!(v["pitch"][0], 2910.0);
+    let ours = v["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| !r["link"].is_null())
+        .count();
+    assert_eq!(ours, 2, "our two robots carry their radio target");
+    // The WebSocket streams the snapshot as the match goes on.
+    let (mut ws, _) = tungstenite::connect(format!("ws://{addr}/ws")).unwrap();
+    let first: serde_json::Value =
+        serde_json::from_str(&ws.read().unwrap().into_text().unwrap()).unwrap();
+    for _ in 0..30 {
+        m.tick();
+    }
+    let later = loop {
+        let v: serde_json::Value =
+            serde_json::from_str(&ws.read().unwrap().into_text().unwrap()).unwrap();
+        if v["time"] != first["time"] {
+            break v;
+        }
+    };
+    assert!(later["time"].as_f64() > first["time"].as_f64());
+    // The page itself.
+    let (status, page) = http(addr, "GET", "/", &[], "");
+    assert_eq!(status, 200);
+    assert!(page.contains("<title>crab console</title>"));
+}
+
+#[test]
+fn a_command_changes_the_game_state_on_the_next_tick() {
+    let c = console(None);
+    let addr = c.addr;
+    let mut app = match_app(c);
+    assert_eq!(state(&app), GameState::Stopped);
+    let (status, body) = post(addr, r#"{"command": "kickoff us"}"#);
+    assert_eq!(status, 202, "{body}");
+    app.update();
+    assert_eq!(state(&app), GameState::Kickoff(Team::Us));
+    app.update();
+    let (_, body) = http(addr, "GET", "/api/state", &[], "");
+    let v: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(v["state"], "kickoff us");
+    assert_eq!(
+        v["enabled"],
+        serde_json::json!([true, true, false, false, false, false, false])
+    );
+}
+
+#[test]
+fn bad_requests_get_a_4xx_and_change_nothing() {
+    let c = console(None);
+    let addr = c.addr;
+    let mut app = match_app(c);
+    post(addr, r#"{"command": "play"}"#);
+    app.update();
+    app.update();
+    assert_eq!(state(&app), GameState::Normal);
+    for (body, want) in [
+        (r#"{"command": "kickof us"}"#, 400),
+        (r#"{"command": "quit"}"#, 400),
+        (r#"{"command": "switch"}"#, 409),
+        (r#"{"command": "penalty us"}"#, 409),
+        (r#"{"comand": "stop"}"#, 422),
+        (r#"{"command": 7}"#, 422),
+        ("not json at all", 400),
+        (&format!(r#"{{"command": "{}"}}"#, "x".repeat(5000)), 413),
+    ] {
+        let (status, reply) = post(addr, body);
+        assert_eq!(status, want, "{body:.60}: {reply}");
+        if status != 413 {
+            let v: serde_json::Value = serde_json::from_str(&reply).unwrap_or_default();
+            assert!(v["error"].is_string() || status == 415, "{reply}");
+        }
+    }
+    let (status, _) = http(addr, "POST", "/api/command", &[], r#"{"command": "stop"}"#);
+    assert_eq!(status, 415, "without a JSON content type");
+    app.update();
+    assert_eq!(state(&app), GameState::Normal, "nothing changed");
+    let (status, _) = http(addr, "GET", "/no/such/page", &[], "");
+    assert_eq!(status, 404);
+}
+
+#[test]
+fn with_a_token_every_request_must_carry_it() {
+    let c = console(Some("pitch-side-42"));
+    let addr = c.addr;
+    let mut app = match_app(c);
+    app.update();
+    assert_eq!(http(addr, "GET", "/api/state", &[], "").0, 401);
+    assert_eq!(http(addr, "GET", "/", &[], "").0, 401);
+    assert_eq!(
+        http(addr, "GET", "/api/state?token=wrong-token", &[], "").0,
+        401
+    );
+    assert_eq!(
+        http(addr, "GET", "/api/state?token=pitch-side-42", &[], "").0,
+        200
+    );
+    let bearer = "Authorization: Bearer pitch-side-42";
+    assert_eq!(http(addr, "GET", "/api/state", &[bearer], "").0, 200);
+    let (status, _) = post(addr, r#"{"command": "play"}"#);
+    assert_eq!(status, 401);
+    app.update();
+    assert_eq!(
+        state(&app),
+        GameState::Stopped,
+        "refused requests change nothing"
+    );
+    assert!(tungstenite::connect(format!("ws://{addr}/ws")).is_err());
+    assert!(tungstenite::connect(format!("ws://{addr}/ws?token=pitch-side-42")).is_ok());
+}
+
+fn crab(args: &[&str], stdin: &str) -> std::process::Output {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn the_match_prints_the_consoles_address_and_refuses_an_open_one_without_a_token() {
+    let o = crab(&["--plan", "game", "--console", "127.0.0.1:0"], "quit\n");
+    assert!(o.status.success(), "{o:?}");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("operator console: http://127.0.0.1:"), "{out}");
+    let o = crab(&["--plan", "game", "--console", "0.0.0.0:0"], "quit\n");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--console-token"), "{err}");
+    let o = crab(
+        &[
+            "--plan",
+            "game",
+            "--console",
+            "0.0.0.0:0",
+            "--console-token",
+            "pitch-side-42",
+        ],
+        "quit\n",
+    );
+    assert!(o.status.success(), "{o:?}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("?token=pitch-side-42"));
+    let o = crab(
+        &["--plan", "game", "--no-console", "--console", "127.0.0.1:0"],
+        "",
+    );
+    assert_eq!(o.status.code(), Some(2), "clap refuses both");
+    let o = crab(&["--plan", "game", "--no-console"], "quit\n");
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("operator console"));
+}
