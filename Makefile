@@ -22,12 +22,15 @@ deps:
 	fi
 
 # Xvfb and xdotool, for the test that clicks colour samples in the
-# calibration window on an X server of its own.
+# calibration window on an X server of its own; Chromium and chromedriver,
+# for the test that drives the operator console in a real browser.
 testdeps:
-	@if ! command -v Xvfb >/dev/null || ! command -v xdotool >/dev/null; then \
-		echo "==> installing xvfb xdotool (the calibration window's test)"; \
+	@if ! command -v Xvfb >/dev/null || ! command -v xdotool >/dev/null \
+		|| ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
+		echo "==> installing xvfb xdotool chromium chromium-driver (the window and browser tests)"; \
 		$(SUDO) apt-get update; \
-		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y xvfb xdotool; \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y \
+			xvfb xdotool chromium chromium-driver; \
 	fi
 
 # Python's OpenCV at Debian's version (4.6), for the test that checks our

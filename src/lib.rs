@@ -3,15 +3,18 @@
 //! `crab` watches a pitch with an overhead camera, keeps a smoothed model of
 //! the world, picks goals and actions for our robots from plans written as
 //! RON files, and radios instructions to the robots over a serial RF link.
-//! See `DESIGN.md` in the project's shared folder for the architecture;
-//! modules arrive one issue at a time:
+//! See `DESIGN.md` in the project's shared folder for the architecture.
+//! The modules:
 //!
 //! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);
 //! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4);
 //! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
 //! - [`app`]: the control stages and how the App is built;
 //! - [`world`]: entities, smoothing, frames and game state;
+//! - [`plan`]: plans as data, their compiler and the planner;
 //! - [`vision`]: the OpenCV pipeline and synthetic frames;
+//! - [`sim`]: the simulator: physics, robots, camera, referee, matches;
+//! - [`console`]: the operator's web console;
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`assets`]: loading RON asset files with file:line:column errors;
