@@ -89,7 +89,8 @@ fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
     let c = console(None);
     let addr = c.addr;
     m.teams[0].app.add_plugins(ConsolePlugin::new(c));
-    for _ in 0..60 {
+    // Past the first decision (4 s).
+    for _ in 0..150 {
         m.tick();
     }
     let (status, body) = http(addr, "GET", "/api/state", &[], "");
@@ -97,7 +98,7 @@ fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
     let v: serde_json::Value = serde_json::from_str(&body).unwrap();
     assert_eq!(v["ours"], "blue");
     assert_eq!(v["robots"].as_array().unwrap().len(), 4);
-    assert!(v["time"].as_f64().unwrap() > 1.9, "{}", v["time"]);
+    assert!(v["time"].as_f64().unwrap() > 4.9, "{}", v["time"]);
     assert_eq!(v["ball"]["freshness"], "fresh");
     assert_eq!(v["pitch"][0], 2910.0);
     let ours = v["robots"]
@@ -107,6 +108,21 @@ fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
         .filter(|r| !r["link"].is_null())
         .count();
     assert_eq!(ours, 2, "our two robots carry their radio target");
+    assert!(
+        v["defend_point"][0].as_f64().unwrap() < -900.0,
+        "before our goal: {}",
+        v["defend_point"]
+    );
+    assert_eq!(v["plan"]["error"], serde_json::Value::Null);
+    let decided: Vec<&serde_json::Value> = v["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| !r["decision"].is_null())
+        .collect();
+    assert!(!decided.is_empty(), "decisions after 2 s: {v}");
+    assert!(decided[0]["decision"]["considered"].is_array());
+    assert!(decided[0]["decision"]["goal"].is_string());
     // The WebSocket streams the snapshot as the match goes on.
     let (mut ws, _) = tungstenite::connect(format!("ws://{addr}/ws")).unwrap();
     let first: serde_json::Value =

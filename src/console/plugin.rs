@@ -12,15 +12,17 @@ use crossbeam_channel::Receiver;
 
 use super::control::{self, Control};
 use super::server::{self, Shared};
-use super::snapshot::{Decision, LinkView, RobotView, Snapshot, Tracked, freshness, state_words};
+use super::snapshot::{
+    Decision, LinkView, PlanView, RobotView, Snapshot, Tracked, freshness, state_words,
+};
 use super::{ConsoleConfig, ConsoleError};
 use crate::app::ControlSystems;
 use crate::comms::LinkStats;
-use crate::plan::plugin::Planner;
+use crate::plan::plugin::{ActivePlan, Planner};
 use crate::world::systems::OurColor;
 use crate::world::{
-    Ball, Controlled, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides, SwitchSides,
-    Tracking, Velocity,
+    Ball, Controlled, Freshness, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides,
+    SwitchSides, Tracking, Velocity,
 };
 
 /// A running console: where it listens, and its end of the channels.
@@ -138,6 +140,7 @@ pub fn publish_snapshot(
     sides: Res<Sides>,
     pitch: Res<Pitch>,
     links: Option<Res<LinkStats>>,
+    plan: Option<Res<ActivePlan>>,
     ball: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
     robots: Query<(
         &Robot,
@@ -162,14 +165,28 @@ pub fn publish_snapshot(
             link: c.map(|c| c.link.to_string()),
             decision: planner.and_then(|p| {
                 p.explanation.as_ref().map(|e| Decision {
-                    goal: e.goal.clone(),
-                    action: e.action.clone(),
-                    instructions: e.instructions.clone(),
                     at: p.last_decision_at,
+                    explanation: e.clone(),
                 })
             }),
+            catch_point: planner
+                .and_then(|p| p.memory.catch_point)
+                .map(|(point, _)| sides.to_pitch(point).to_array()),
         })
         .collect();
+    // The defending point, as the planner computes it, in the pitch frame.
+    let defend_point = plan.as_ref().map(|plan| {
+        let seen = matches!(bt.freshness, Freshness::Fresh | Freshness::Stale);
+        let ball = seen.then(|| (sides.to_team(bp.pitch), sides.to_team(bv.pitch)));
+        let goal = crate::plan::geometry::our_goal(pitch.spec.length);
+        sides
+            .to_pitch(crate::plan::facts::defend_point(&plan.plan, goal, ball))
+            .to_array()
+    });
+    let plan = plan.map(|p| PlanView {
+        path: p.path.as_ref().map(|p| p.display().to_string()),
+        error: p.last_error.clone(),
+    });
     let links = links
         .map(|l| {
             l.0.iter()
@@ -195,6 +212,8 @@ pub fn publish_snapshot(
         ball: tracked(bp, bv, bt),
         robots,
         links,
+        defend_point,
+        plan,
     };
     match serde_json::to_string(&snapshot) {
         Ok(json) => {

@@ -33,19 +33,27 @@ pub struct RobotView {
     pub link: Option<String>,
     /// Our robot's goal, action, last instructions and why, if decided.
     pub decision: Option<Decision>,
+    /// Where our robot means to catch the ball, mm, if it is going for it.
+    pub catch_point: Option<[f64; 2]>,
 }
 
-/// What one of our robots decided last.
+/// What one of our robots decided last, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Decision {
-    /// The goal chosen.
-    pub goal: String,
-    /// The action taken, if any.
-    pub action: Option<String>,
-    /// The instructions sent, in the text syntax.
-    pub instructions: String,
     /// When, s.
     pub at: Option<f64>,
+    /// The rule, goal, actions considered and instructions.
+    #[serde(flatten)]
+    pub explanation: crate::plan::decide::Explanation,
+}
+
+/// The plan in use.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanView {
+    /// Its file, if it has one.
+    pub path: Option<String>,
+    /// Why the last change to the file was not taken, if it was not.
+    pub error: Option<String>,
 }
 
 /// One radio link's figures.
@@ -88,6 +96,10 @@ pub struct Snapshot {
     pub robots: Vec<RobotView>,
     /// Our radio links.
     pub links: Vec<LinkView>,
+    /// Our defending point, mm (as the plan's `defend_radius` puts it).
+    pub defend_point: Option<[f64; 2]>,
+    /// The plan in use, if any.
+    pub plan: Option<PlanView>,
 }
 
 /// A freshness as the page names it.

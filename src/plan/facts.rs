@@ -65,18 +65,7 @@ impl Facts {
 
     /// The defending point for the plan's radius.
     pub fn defend_point(&self, plan: &Plan) -> DVec2 {
-        let radius = plan.param("defend_radius");
-        let (at, v) = self
-            .ball
-            .map_or((self.their_goal(), DVec2::ZERO), |b| (b.at, b.velocity));
-        geometry::defend_point(
-            self.our_goal(),
-            radius,
-            at,
-            v,
-            20f64.to_radians(),
-            160f64.to_radians(),
-        )
+        defend_point(plan, self.our_goal(), self.ball.map(|b| (b.at, b.velocity)))
     }
 
     /// Whether the ball is in the robot's catch zone: in front of it, within
@@ -188,4 +177,19 @@ pub fn describe(cond: &Cond) -> String {
         Cond::GameState(s) => format!("GameState({s:?})"),
         Cond::Atom(a) => describe_atom(a),
     }
+}
+
+/// The defending point of `plan` before the goal at `our_goal` (team
+/// frame), given the ball's position and velocity if it is seen; with no
+/// ball, in line with the other goal.
+pub fn defend_point(plan: &Plan, our_goal: DVec2, ball: Option<(DVec2, DVec2)>) -> DVec2 {
+    let (at, v) = ball.unwrap_or((-our_goal, DVec2::ZERO));
+    geometry::defend_point(
+        our_goal,
+        plan.param("defend_radius"),
+        at,
+        v,
+        20f64.to_radians(),
+        160f64.to_radians(),
+    )
 }
