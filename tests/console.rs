@@ -276,3 +276,150 @@ fn the_match_prints_the_consoles_address_and_refuses_an_open_one_without_a_token
     let o = crab(&["--plan", "game", "--no-console"], "quit\n");
     assert!(!String::from_utf8_lossy(&o.stdout).contains("operator console"));
 }
+
+/// Read from an HTTP/1.1 response with a chunked body until `enough` says
+/// the body so far suffices; the head and the body.
+fn read_chunked(s: &mut TcpStream, enough: impl Fn(&[u8]) -> bool) -> (String, Vec<u8>) {
+    let mut byte = [0u8; 1];
+    let mut line = |s: &mut TcpStream| {
+        let mut l = Vec::new();
+        while !l.ends_with(b"\r\n") {
+            s.read_exact(&mut byte).unwrap();
+            l.push(byte[0]);
+        }
+        String::from_utf8_lossy(&l[..l.len() - 2]).to_string()
+    };
+    let mut head = String::new();
+    loop {
+        let l = line(s);
+        if l.is_empty() {
+            break;
+        }
+        head += &l;
+        head += "\n";
+    }
+    let mut body = Vec::new();
+    while !enough(&body) {
+        let size = usize::from_str_radix(line(s).trim(), 16).unwrap();
+        let mut chunk = vec![0u8; size + 2];
+        s.read_exact(&mut chunk).unwrap();
+        body.extend_from_slice(&chunk[..size]);
+    }
+    (head, body)
+}
+
+/// The first JPEG of an MJPEG body, once it is all there.
+fn first_jpeg(body: &[u8]) -> Option<Vec<u8>> {
+    let text = String::from_utf8_lossy(body);
+    let len_at = text.find("Content-Length: ")? + 16;
+    let len: usize = text[len_at..].split("\r\n").next()?.parse().ok()?;
+    let start = body.windows(4).position(|w| w == b"\r\n\r\n")? + 4;
+    (body.len() >= start + len).then(|| body[start..start + len].to_vec())
+}
+
+#[test]
+fn the_camera_view_streams_the_frame_and_each_colours_mask() {
+    use glam::DVec2;
+    use opencv::prelude::*;
+    use tractor_crab::vision::VisionError;
+    use tractor_crab::vision::plugin::{VisionInput, VisionPlugin};
+    use tractor_crab::vision::render::{Drawing, Renderer};
+    use tractor_crab::vision::source::FrameSource;
+    struct Still(opencv::core::Mat);
+    impl FrameSource for Still {
+        fn next_frame(&mut self) -> Result<Option<opencv::core::Mat>, VisionError> {
+            std::thread::sleep(Duration::from_millis(40));
+            Ok(Some(self.0.clone()))
+        }
+        fn describe(&self) -> String {
+            "a still".into()
+        }
+    }
+    let pitch = Pitch::built_in(0).unwrap();
+    let renderer = Renderer::new(&pitch, None).unwrap();
+    let ball = DVec2::new(300.0, -200.0);
+    let frame = renderer
+        .render(
+            &Drawing {
+                ball: Some((ball, 1.0)),
+                robots: vec![],
+            },
+            1,
+        )
+        .unwrap();
+    let c = console(None);
+    let addr = c.addr;
+    let mut app = headless_app(Duration::from_millis(33));
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            color: TeamColor::Blue,
+            goal: Side::Left,
+            pitch: pitch.clone(),
+            params: WorldParams::default(),
+            radios: Radios::default(),
+            plan: None,
+            camera: None,
+        },
+    );
+    let still = frame.clone();
+    app.add_plugins(VisionPlugin::with_opener(
+        Box::new(move || Ok(Box::new(Still(still.clone())) as Box<dyn FrameSource>)),
+        Duration::from_millis(10),
+    ));
+    app.add_plugins(ConsolePlugin::new(c));
+    app.update();
+    let status = app.world().resource::<VisionInput>().status.clone();
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while status.read() == 0 {
+        assert!(std::time::Instant::now() < deadline, "no frame read");
+        std::thread::yield_now();
+    }
+    let view = |query: &str| {
+        let mut s = TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+        write!(
+            s,
+            "GET /camera.mjpg{query} HTTP/1.1\r\nHost: {addr}\r\n\r\n"
+        )
+        .unwrap();
+        let (head, body) = read_chunked(&mut s, |b| first_jpeg(b).is_some());
+        assert!(head.contains(" 200 "), "{head}");
+        assert!(
+            head.contains("multipart/x-mixed-replace; boundary=frame"),
+            "{head}"
+        );
+        let jpeg = first_jpeg(&body).unwrap();
+        let flags = if query.is_empty() {
+            opencv::imgcodecs::IMREAD_COLOR
+        } else {
+            opencv::imgcodecs::IMREAD_GRAYSCALE
+        };
+        opencv::imgcodecs::imdecode(&opencv::core::Vector::<u8>::from_slice(&jpeg), flags).unwrap()
+    };
+    let annotated = view("");
+    assert_eq!((annotated.cols(), annotated.rows()), (640, 480));
+    let red = view("?mask=red");
+    let at = renderer.pixel(ball);
+    let (x, y) = (at.x.round() as i32, at.y.round() as i32);
+    assert!(
+        *red.at_2d::<u8>(y, x).unwrap() > 200,
+        "the ball is in the red mask"
+    );
+    assert!(
+        *red.at_2d::<u8>(240, 100).unwrap() < 50,
+        "the carpet is not"
+    );
+    let blue = view("?mask=blue");
+    assert!(
+        *blue.at_2d::<u8>(y, x).unwrap() < 50,
+        "nor is the ball blue"
+    );
+    let (status, body) = http(addr, "GET", "/camera.mjpg?mask=purple", &[], "");
+    assert_eq!(status, 400, "{body}");
+    // A run without vision has no camera view.
+    let plain = console(None);
+    let plain_addr = plain.addr;
+    let _other = match_app(plain);
+    assert_eq!(http(plain_addr, "GET", "/camera.mjpg", &[], "").0, 404);
+}

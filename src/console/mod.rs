@@ -4,11 +4,13 @@
 //! - [`control`]: what a request may ask for, and when it is allowed;
 //! - [`snapshot`]: the state the page is sent, built from the world;
 //! - [`server`]: the HTTP and WebSocket server (axum, its own thread);
+//! - [`camera`]: the camera view, with overlays or one colour's mask;
 //! - [`plugin`]: the ECS side: publish snapshots, apply requests.
 //!
 //! The server never blocks a tick: the ECS publishes a snapshot after each
 //! tick into shared memory and drains the requests the server queued.
 
+pub mod camera;
 pub mod control;
 pub mod plugin;
 pub mod server;

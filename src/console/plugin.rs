@@ -32,6 +32,7 @@ pub struct Console {
     pub addr: SocketAddr,
     latest: Arc<RwLock<(Arc<String>, GameState)>>,
     requests: Receiver<Control>,
+    camera: Arc<RwLock<Option<super::camera::CameraFeed>>>,
 }
 
 impl Console {
@@ -47,16 +48,19 @@ impl Console {
             GameState::Stopped,
         )));
         let (tx, requests) = crossbeam_channel::unbounded();
+        let camera = Arc::new(RwLock::new(None));
         let shared = Shared {
             latest: latest.clone(),
             requests: tx,
             token: config.token.clone(),
+            camera: camera.clone(),
         };
         let addr = server::spawn(listener, shared).map_err(bind)?;
         Ok(Console {
             addr,
             latest,
             requests,
+            camera,
         })
     }
 
@@ -88,6 +92,18 @@ impl Plugin for ConsolePlugin {
         let Some(console) = self.console.lock().ok().and_then(|mut c| c.take()) else {
             return;
         };
+        // With vision in the run, the page gets its camera view.
+        let world = app.world();
+        if let (Some(vision), Some(pitch)) = (
+            world.get_resource::<crate::vision::plugin::VisionInput>(),
+            world.get_resource::<Pitch>(),
+        ) && let Ok(mut camera) = console.camera.write()
+        {
+            *camera = Some(super::camera::CameraFeed {
+                latest: vision.latest.clone(),
+                hsv: pitch.spec.hsv,
+            });
+        }
         app.insert_resource(console)
             .add_systems(
                 PreUpdate,

@@ -5,7 +5,9 @@
 //! - `POST /api/command` with `{"command": "kickoff us"}`: a game command,
 //!   queued for the next tick (202), refused with 400 (not a command), 409
 //!   (not now), 413 (too big) or 415/422 (not that JSON);
-//! - `GET /ws`: a WebSocket sending the snapshot 20 times a second.
+//! - `GET /ws`: a WebSocket sending the snapshot 20 times a second;
+//! - `GET /camera.mjpg[?mask=COLOUR]`: the camera view as MJPEG (404
+//!   without vision, 400 for a colour that is no marker's).
 //!
 //! With a token, every request must carry it, as `Authorization: Bearer
 //! TOKEN` or `?token=TOKEN` (the page passes it on); without it, 401.
@@ -38,6 +40,8 @@ pub struct Shared {
     pub requests: Sender<Control>,
     /// The token every request must carry, if any.
     pub token: Option<String>,
+    /// The camera, when vision runs.
+    pub camera: Arc<RwLock<Option<super::camera::CameraFeed>>>,
 }
 
 fn json_error(status: StatusCode, reason: &str) -> Response {
@@ -117,6 +121,53 @@ async fn command(
     }
 }
 
+/// `?mask=COLOUR` of the camera view.
+#[derive(Debug, serde::Deserialize)]
+struct CameraQuery {
+    mask: Option<String>,
+    #[allow(dead_code)]
+    token: Option<String>,
+}
+
+async fn camera(
+    State(s): State<Shared>,
+    query: Result<axum::extract::Query<CameraQuery>, axum::extract::rejection::QueryRejection>,
+) -> Response {
+    let axum::extract::Query(q) = match query {
+        Ok(q) => q,
+        Err(e) => return json_error(StatusCode::BAD_REQUEST, &e.body_text()),
+    };
+    let mask = match super::camera::mask_of(q.mask.as_deref()) {
+        Ok(m) => m,
+        Err(why) => return json_error(StatusCode::BAD_REQUEST, &why),
+    };
+    let feed = s
+        .camera
+        .read()
+        .map(|c| c.clone())
+        .unwrap_or_else(|p| p.into_inner().clone());
+    let Some(feed) = feed else {
+        return json_error(
+            StatusCode::NOT_FOUND,
+            "no camera in this run: start crab with --camera (or --sim --camera-mode frames)",
+        );
+    };
+    let (tx, rx) = tokio::sync::mpsc::channel(2);
+    super::camera::stream(feed, mask, tx);
+    let body = axum::body::Body::from_stream(tokio_stream::wrappers::ReceiverStream::new(rx));
+    (
+        [(
+            header::CONTENT_TYPE,
+            format!(
+                "multipart/x-mixed-replace; boundary={}",
+                super::camera::BOUNDARY
+            ),
+        )],
+        body,
+    )
+        .into_response()
+}
+
 async fn ws(State(s): State<Shared>, upgrade: WebSocketUpgrade) -> Response {
     upgrade.on_upgrade(move |socket| stream(socket, s))
 }
@@ -148,6 +199,7 @@ pub fn router(shared: Shared) -> Router {
         .route("/api/state", get(state))
         .route("/api/command", post(command))
         .route("/ws", get(ws))
+        .route("/camera.mjpg", get(camera))
         .layer(DefaultBodyLimit::max(4096))
         .layer(middleware::from_fn_with_state(shared.clone(), auth))
         .with_state(shared)

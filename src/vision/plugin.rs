@@ -65,10 +65,15 @@ impl VisionStatus {
     }
 }
 
+/// The last frame read and what the pipeline found in it, for the console.
+pub type LatestFrame = Arc<Mutex<Option<(opencv::core::Mat, FrameDetections)>>>;
+
 /// The vision thread's output, and its counters.
 #[derive(Resource)]
 pub struct VisionInput {
     rx: Receiver<Seen>,
+    /// The last frame, for whoever wants to show it.
+    pub latest: LatestFrame,
     /// The thread's counters.
     pub status: Arc<VisionStatus>,
     /// Frames turned into detections.
@@ -124,14 +129,16 @@ impl Plugin for VisionPlugin {
         };
         let (tx, rx) = crossbeam_channel::bounded(2);
         let status = Arc::new(VisionStatus::default());
-        let (shared, retry) = (status.clone(), self.retry);
+        let latest: LatestFrame = Arc::default();
+        let (shared, retry, last) = (status.clone(), self.retry, latest.clone());
         std::thread::Builder::new()
             .name("vision".into())
-            .spawn(move || run(opener, &pitch, &tx, &shared, retry))
+            .spawn(move || run(opener, &pitch, &tx, &shared, &last, retry))
             .map(drop)
             .unwrap_or_else(|e| tracing::error!("the vision thread did not start: {e}"));
         app.insert_resource(VisionInput {
             rx,
+            latest,
             status,
             frames: 0,
         })
@@ -146,6 +153,7 @@ fn run(
     pitch: &Pitch,
     tx: &Sender<Seen>,
     status: &Arc<VisionStatus>,
+    latest: &LatestFrame,
     retry: Duration,
 ) {
     let mut pipeline = match Pipeline::new(pitch) {
@@ -174,13 +182,18 @@ fn run(
                     status.delivering.store(true, Ordering::Release);
                     let at = Instant::now();
                     match pipeline.process(&frame) {
-                        Ok(detections) => match tx.try_send(Seen { at, detections }) {
-                            Ok(()) => {}
-                            Err(TrySendError::Full(_)) => {
-                                status.dropped.fetch_add(1, Ordering::Relaxed);
+                        Ok(detections) => {
+                            if let Ok(mut l) = latest.lock() {
+                                *l = Some((frame, detections.clone()));
                             }
-                            Err(TrySendError::Disconnected(_)) => return,
-                        },
+                            match tx.try_send(Seen { at, detections }) {
+                                Ok(()) => {}
+                                Err(TrySendError::Full(_)) => {
+                                    status.dropped.fetch_add(1, Ordering::Relaxed);
+                                }
+                                Err(TrySendError::Disconnected(_)) => return,
+                            }
+                        }
                         Err(e) => tracing::warn!("vision: {e}"),
                     }
                     status.read.fetch_add(1, Ordering::AcqRel);
