@@ -362,7 +362,12 @@ pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console
         Some(a) => a,
         None => DEFAULT_ADDR.parse()?,
     };
-    let config = ConsoleConfig::new(addr, cli.console_token.clone())?;
+    let mut config = ConsoleConfig::new(addr, cli.console_token.clone())?;
+    // Colour calibration from the console saves to the pitch in use.
+    config.pitch_file = Some(match cli.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
+        PitchRef::Builtin(n) => crate::vision::calibrate::pitch_file(*n),
+        PitchRef::File(path) => path.clone(),
+    });
     match Console::start(&config) {
         Ok(c) => {
             println!("operator console: {}", c.url(config.token.as_deref()));

@@ -347,7 +347,13 @@ fn the_camera_view_streams_the_frame_and_each_colours_mask() {
             1,
         )
         .unwrap();
-    let c = console(None);
+    let dir = std::env::temp_dir().join(format!("crab-console-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pitch_file = dir.join("pitch0.ron");
+    std::fs::copy("assets/pitches/pitch0.ron", &pitch_file).unwrap();
+    let mut config = ConsoleConfig::new("127.0.0.1:0".parse().unwrap(), None).unwrap();
+    config.pitch_file = Some(pitch_file.clone());
+    let c = Console::start(&config).unwrap();
     let addr = c.addr;
     let mut app = headless_app(Duration::from_millis(33));
     add_match_plugins(
@@ -413,10 +419,54 @@ fn the_camera_view_streams_the_frame_and_each_colours_mask() {
     let blue = view("?mask=blue");
     assert!(
         *blue.at_2d::<u8>(y, x).unwrap() < 50,
-        "nor is the ball blue"
+        "nor is the ball blue, yet"
     );
     let (status, body) = http(addr, "GET", "/camera.mjpg?mask=purple", &[], "");
     assert_eq!(status, 400, "{body}");
+    // Calibrate blue on the ball: the blue mask takes it in at once, and
+    // saving writes that range into the pitch file.
+    let calibrate = |what: &str, body: &str| {
+        http(
+            addr,
+            "POST",
+            &format!("/api/calibrate/{what}"),
+            &["Content-Type: application/json"],
+            body,
+        )
+    };
+    assert_eq!(calibrate("save", "").0, 409, "nothing sampled yet");
+    let (status, reply) = calibrate(
+        "sample",
+        &format!(r#"{{"colour": "blue", "x": {x}, "y": {y}}}"#),
+    );
+    assert_eq!(status, 200, "{reply}");
+    let range: serde_json::Value =
+        serde_json::from_str::<serde_json::Value>(&reply).unwrap()["range"].clone();
+    let blue = view("?mask=blue");
+    assert!(
+        *blue.at_2d::<u8>(y, x).unwrap() > 200,
+        "the ball is now in the blue range"
+    );
+    assert_eq!(
+        calibrate("sample", r#"{"colour": "purple", "x": 10, "y": 10}"#).0,
+        400
+    );
+    assert_eq!(
+        calibrate("sample", r#"{"colour": "red", "x": 900, "y": 10}"#).0,
+        400
+    );
+    assert_eq!(calibrate("sample", r#"{"colour": "red"}"#).0, 400);
+    assert_eq!(calibrate("sample", r#"{"colour": "red", "x": "a"}"#).0, 422);
+    let (status, reply) = calibrate("save", "");
+    assert_eq!(status, 200, "{reply}");
+    let saved = Pitch::parse(&std::fs::read_to_string(&pitch_file).unwrap(), "x").unwrap();
+    let ((h0, s0, v0), (h1, s1, v1)) = saved.spec.hsv.blue;
+    assert_eq!(serde_json::json!([[h0, s0, v0], [h1, s1, v1]]), range);
+    assert_eq!(
+        saved.spec.hsv.red, pitch.spec.hsv.red,
+        "unsampled colours stay"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
     // A run without vision has no camera view.
     let plain = console(None);
     let plain_addr = plain.addr;

@@ -1,7 +1,11 @@
 //! The console's camera view: the latest frame with the vision overlays,
 //! or one colour's mask as the original's filter windows showed it, as an
-//! MJPEG stream (`multipart/x-mixed-replace`).
+//! MJPEG stream (`multipart/x-mixed-replace`); and colour calibration by
+//! clicking on it (3x3 samples, as `crab calibrate colours`), previewed in
+//! the mask and saved to the pitch file.
 
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
 use opencv::core::Vector;
@@ -9,18 +13,145 @@ use opencv::prelude::*;
 
 use crate::vision::VisionError;
 use crate::vision::annotate::annotate;
+use crate::vision::calibrate;
 use crate::vision::picker::{COLOURS, range_of};
 use crate::vision::pipeline::colour_mask;
 use crate::vision::plugin::LatestFrame;
-use crate::world::pitch::HsvRanges;
+use crate::world::pitch::{HsvRange, HsvRanges};
 
-/// Where the console finds frames, and the ranges its masks show.
+/// Frame pixels clicked per colour, in [`COLOURS`] order.
+pub type Samples = [Vec<(i32, i32)>; 5];
+
+/// Where the console finds frames, the ranges its masks show, and the
+/// colour calibration going on.
 #[derive(Clone)]
 pub struct CameraFeed {
     /// The vision thread's latest frame.
     pub latest: LatestFrame,
-    /// The pitch's colour ranges.
-    pub hsv: HsvRanges,
+    /// The colour ranges: the pitch's, as calibrated so far.
+    pub hsv: Arc<RwLock<HsvRanges>>,
+    /// Samples clicked per colour, in [`COLOURS`] order.
+    pub samples: Arc<Mutex<Samples>>,
+    /// Where a calibration is saved.
+    pub pitch_file: Option<PathBuf>,
+}
+
+impl CameraFeed {
+    /// A feed of `latest` over ranges `hsv`.
+    pub fn new(latest: LatestFrame, hsv: HsvRanges, pitch_file: Option<PathBuf>) -> CameraFeed {
+        CameraFeed {
+            latest,
+            hsv: Arc::new(RwLock::new(hsv)),
+            samples: Arc::default(),
+            pitch_file,
+        }
+    }
+
+    fn ranges(&self) -> HsvRanges {
+        self.hsv
+            .read()
+            .map(|h| *h)
+            .unwrap_or_else(|p| *p.into_inner())
+    }
+
+    /// Add a sample of `colour` at a frame pixel; the colour's new range.
+    pub fn sample(&self, colour: &str, x: i32, y: i32) -> Result<HsvRange, Refused> {
+        let k = index(colour)?;
+        let frame = self
+            .latest
+            .lock()
+            .ok()
+            .and_then(|l| l.as_ref().map(|(f, _)| f.clone()))
+            .ok_or(Refused(409, "no frame yet: wait for the camera".into()))?;
+        if x < 1 || y < 1 || x >= frame.cols() - 1 || y >= frame.rows() - 1 {
+            return Err(Refused(
+                400,
+                format!(
+                    "({x}, {y}) is not inside the {}x{} frame",
+                    frame.cols(),
+                    frame.rows()
+                ),
+            ));
+        }
+        let mut samples = self
+            .samples
+            .lock()
+            .map_err(|_| Refused(500, "poisoned".into()))?;
+        samples[k].push((x, y));
+        let range = calibrate::colour_range(&frame, &samples[k])
+            .map_err(|e| Refused(500, e.to_string()))?;
+        if let Ok(mut h) = self.hsv.write() {
+            *range_mut(&mut h, colour) = range;
+        }
+        Ok(range)
+    }
+
+    /// Forget `colour`'s samples (its range stays where it got to).
+    pub fn clear(&self, colour: &str) -> Result<(), Refused> {
+        let k = index(colour)?;
+        if let Ok(mut s) = self.samples.lock() {
+            s[k].clear();
+        }
+        Ok(())
+    }
+
+    /// Write the sampled colours' ranges into the pitch file, keeping the
+    /// rest of it; the file written.
+    pub fn save(&self) -> Result<PathBuf, Refused> {
+        let path = self
+            .pitch_file
+            .clone()
+            .ok_or(Refused(409, "this run has no pitch file to save to".into()))?;
+        let mut text = std::fs::read_to_string(&path)
+            .map_err(|e| Refused(500, format!("{}: {e}", path.display())))?;
+        let samples = self.samples.lock().map(|s| s.clone()).unwrap_or_default();
+        let ranges = self.ranges();
+        let mut any = false;
+        for (colour, s) in COLOURS.iter().zip(&samples) {
+            if s.is_empty() {
+                continue;
+            }
+            any = true;
+            text = calibrate::rewrite_colour(&text, colour, range_of(&ranges, colour)).ok_or(
+                Refused(
+                    500,
+                    format!("{}: no `{colour}` range to update", path.display()),
+                ),
+            )?;
+        }
+        if !any {
+            return Err(Refused(
+                409,
+                "no colour sampled yet: click on the camera view".into(),
+            ));
+        }
+        crate::world::Pitch::parse(&text, &path.display().to_string())
+            .map_err(|e| Refused(500, e.to_string()))?;
+        std::fs::write(&path, text)
+            .map_err(|e| Refused(500, format!("{}: {e}", path.display())))?;
+        Ok(path)
+    }
+}
+
+/// A refused calibration request: its HTTP status and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Refused(pub u16, pub String);
+
+fn index(colour: &str) -> Result<usize, Refused> {
+    COLOURS.iter().position(|c| *c == colour).ok_or(Refused(
+        400,
+        format!("`{colour}` is no marker colour: red, yellow, blue, green or pink"),
+    ))
+}
+
+fn range_mut<'a>(h: &'a mut HsvRanges, colour: &str) -> &'a mut HsvRange {
+    match colour {
+        "red" => &mut h.red,
+        "yellow" => &mut h.yellow,
+        "blue" => &mut h.blue,
+        "green" => &mut h.green,
+        _ => &mut h.pink,
+    }
 }
 
 /// The MJPEG part boundary.
@@ -47,7 +178,7 @@ pub fn jpeg(feed: &CameraFeed, mask: Option<&str>) -> Result<Option<Vec<u8>>, Vi
         return Ok(None);
     };
     let image = match mask {
-        Some(colour) => colour_mask(&frame, range_of(&feed.hsv, colour))?,
+        Some(colour) => colour_mask(&frame, range_of(&feed.ranges(), colour))?,
         None => {
             let mut shown = frame.try_clone()?;
             annotate(&mut shown, &seen)?;

@@ -27,6 +27,8 @@ pub struct ConsoleConfig {
     pub addr: SocketAddr,
     /// Every request must carry this, when set.
     pub token: Option<String>,
+    /// The pitch file colour calibration saves to, if any.
+    pub pitch_file: Option<std::path::PathBuf>,
 }
 
 /// The default address: loopback only.
@@ -67,7 +69,11 @@ impl ConsoleConfig {
         if !addr.ip().is_loopback() && token.is_none() {
             return Err(ConsoleError::NeedsToken(addr));
         }
-        Ok(ConsoleConfig { addr, token })
+        Ok(ConsoleConfig {
+            addr,
+            token,
+            pitch_file: None,
+        })
     }
 }
 

@@ -33,6 +33,7 @@ pub struct Console {
     latest: Arc<RwLock<(Arc<String>, GameState)>>,
     requests: Receiver<Control>,
     camera: Arc<RwLock<Option<super::camera::CameraFeed>>>,
+    pitch_file: Option<std::path::PathBuf>,
 }
 
 impl Console {
@@ -61,6 +62,7 @@ impl Console {
             latest,
             requests,
             camera,
+            pitch_file: config.pitch_file.clone(),
         })
     }
 
@@ -99,10 +101,11 @@ impl Plugin for ConsolePlugin {
             world.get_resource::<Pitch>(),
         ) && let Ok(mut camera) = console.camera.write()
         {
-            *camera = Some(super::camera::CameraFeed {
-                latest: vision.latest.clone(),
-                hsv: pitch.spec.hsv,
-            });
+            *camera = Some(super::camera::CameraFeed::new(
+                vision.latest.clone(),
+                pitch.spec.hsv,
+                console.pitch_file.clone(),
+            ));
         }
         app.insert_resource(console)
             .add_systems(

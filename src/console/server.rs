@@ -7,7 +7,12 @@
 //!   (not now), 413 (too big) or 415/422 (not that JSON);
 //! - `GET /ws`: a WebSocket sending the snapshot 20 times a second;
 //! - `GET /camera.mjpg[?mask=COLOUR]`: the camera view as MJPEG (404
-//!   without vision, 400 for a colour that is no marker's).
+//!   without vision, 400 for a colour that is no marker's);
+//! - `POST /api/calibrate/sample` with `{"colour": "red", "x": X, "y": Y}`:
+//!   a 3x3 sample of the latest frame into that colour's range (the masks
+//!   show it at once); `.../clear` with `{"colour": ...}` forgets a
+//!   colour's samples; `.../save` writes the sampled ranges into the pitch
+//!   file.
 //!
 //! With a token, every request must carry it, as `Authorization: Bearer
 //! TOKEN` or `?token=TOKEN` (the page passes it on); without it, 401.
@@ -168,6 +173,81 @@ async fn camera(
         .into_response()
 }
 
+/// A calibration request: a sample at a frame pixel, or a colour to clear.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Calibration {
+    colour: String,
+    x: Option<i32>,
+    y: Option<i32>,
+}
+
+fn feed(s: &Shared) -> Result<super::camera::CameraFeed, Response> {
+    let feed = s
+        .camera
+        .read()
+        .map(|c| c.clone())
+        .unwrap_or_else(|p| p.into_inner().clone());
+    feed.ok_or_else(|| {
+        json_error(
+            StatusCode::NOT_FOUND,
+            "no camera in this run: start crab with --camera (or --sim --camera-mode frames)",
+        )
+    })
+}
+
+fn refused(r: super::camera::Refused) -> Response {
+    json_error(
+        StatusCode::from_u16(r.0).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR),
+        &r.1,
+    )
+}
+
+fn ok_json(value: serde_json::Value) -> Response {
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        value.to_string(),
+    )
+        .into_response()
+}
+
+async fn calibrate(
+    State(s): State<Shared>,
+    axum::extract::Path(what): axum::extract::Path<String>,
+    body: Result<axum::Json<Calibration>, axum::extract::rejection::JsonRejection>,
+) -> Response {
+    let feed = match feed(&s) {
+        Ok(f) => f,
+        Err(r) => return r,
+    };
+    if what == "save" {
+        return match feed.save() {
+            Ok(path) => ok_json(serde_json::json!({ "wrote": path.display().to_string() })),
+            Err(r) => refused(r),
+        };
+    }
+    let axum::Json(c) = match body {
+        Ok(b) => b,
+        Err(e) => return json_error(e.status(), &e.body_text()),
+    };
+    let colour = c.colour.to_ascii_lowercase();
+    match (what.as_str(), c.x, c.y) {
+        ("sample", Some(x), Some(y)) => match feed.sample(&colour, x, y) {
+            Ok(((h0, s0, v0), (h1, s1, v1))) => ok_json(serde_json::json!({
+                "colour": colour,
+                "range": [[h0, s0, v0], [h1, s1, v1]],
+            })),
+            Err(r) => refused(r),
+        },
+        ("sample", _, _) => json_error(StatusCode::BAD_REQUEST, "a sample needs x and y"),
+        ("clear", _, _) => match feed.clear(&colour) {
+            Ok(()) => ok_json(serde_json::json!({ "cleared": colour })),
+            Err(r) => refused(r),
+        },
+        _ => json_error(StatusCode::NOT_FOUND, "calibrate: sample, clear or save"),
+    }
+}
+
 async fn ws(State(s): State<Shared>, upgrade: WebSocketUpgrade) -> Response {
     upgrade.on_upgrade(move |socket| stream(socket, s))
 }
@@ -200,6 +280,7 @@ pub fn router(shared: Shared) -> Router {
         .route("/api/command", post(command))
         .route("/ws", get(ws))
         .route("/camera.mjpg", get(camera))
+        .route("/api/calibrate/{what}", post(calibrate))
         .layer(DefaultBodyLimit::max(4096))
         .layer(middleware::from_fn_with_state(shared.clone(), auth))
         .with_state(shared)
