@@ -123,6 +123,18 @@ fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
     assert!(!decided.is_empty(), "decisions after 2 s: {v}");
     assert!(decided[0]["decision"]["considered"].is_array());
     assert!(decided[0]["decision"]["goal"].is_string());
+    // The newest frame's way to the radio, by stage: the simulated camera
+    // delivers 35 ms after capture, and every stage takes its time.
+    let l = &v["latency"];
+    let (vision, control, radio, total) = (
+        l["vision_ms"].as_f64().unwrap(),
+        l["control_ms"].as_f64().unwrap(),
+        l["radio_ms"].as_f64().unwrap(),
+        l["total_ms"].as_f64().unwrap(),
+    );
+    assert!((35.0..100.0).contains(&vision), "{l}");
+    assert!(control >= 0.0 && radio >= 0.0, "{l}");
+    assert!((total - (vision + control + radio)).abs() < 1e-6, "{l}");
     // The WebSocket streams the snapshot as the match goes on.
     let (mut ws, _) = tungstenite::connect(format!("ws://{addr}/ws")).unwrap();
     let first: serde_json::Value =

@@ -136,8 +136,9 @@ fn the_defender_blocks_a_straight_shot_at_the_goal() {
     let l = m.pitch().spec.length / 2.0;
     m.place_ball(DVec2::new(600.0, 0.0), DVec2::ZERO);
     run(&mut m, 8.0);
-    // From the centre circle straight at the middle of our goal, 1 m/s.
-    m.place_ball(DVec2::new(600.0, 0.0), DVec2::new(-1000.0, 0.0));
+    // From the centre circle straight at the middle of our goal, 1.5 m/s
+    // (it still rolls at about 0.7 m/s when it reaches the defender).
+    m.place_ball(DVec2::new(600.0, 0.0), DVec2::new(-1500.0, 0.0));
     let mut min_x = f64::MAX;
     for _ in 0..(6 * 30) {
         m.tick();
@@ -376,4 +377,24 @@ fn in_frames_mode_the_teams_see_through_the_vision_pipeline() {
         .map(|(_, p)| p.pitch)
         .unwrap();
     assert!((seen - truth).length() < 25.0, "seen {seen}, truth {truth}");
+}
+
+#[test]
+fn the_teams_clocks_are_the_simulated_clock() {
+    let mut m = Match::new(config(1, "plans/game.ron")).unwrap();
+    for _ in 0..3 {
+        m.tick();
+    }
+    for t in 0..2 {
+        let app_time = m.teams[t]
+            .app
+            .world()
+            .resource::<bevy_time::Time>()
+            .elapsed_secs_f64();
+        assert!(
+            (app_time - m.now()).abs() < 1e-9,
+            "team {t}: {app_time} against {}",
+            m.now()
+        );
+    }
 }

@@ -4,8 +4,9 @@
 
 use std::net::SocketAddr;
 use std::sync::{Arc, Mutex, RwLock};
+use std::time::Instant;
 
-use bevy_app::{App, Plugin, PostUpdate, PreUpdate};
+use bevy_app::{App, Plugin, PostUpdate, PreUpdate, Update};
 use bevy_ecs::prelude::*;
 use bevy_time::Time;
 use crossbeam_channel::Receiver;
@@ -13,7 +14,7 @@ use crossbeam_channel::Receiver;
 use super::control::{self, Control};
 use super::server::{self, Shared};
 use super::snapshot::{
-    Decision, LinkView, PlanView, RobotView, Snapshot, Tracked, freshness, state_words,
+    Decision, Latency, LinkView, PlanView, RobotView, Snapshot, Tracked, freshness, state_words,
 };
 use super::{ConsoleConfig, ConsoleError};
 use crate::app::ControlSystems;
@@ -21,8 +22,8 @@ use crate::comms::LinkStats;
 use crate::plan::plugin::{ActivePlan, Planner};
 use crate::world::systems::OurColor;
 use crate::world::{
-    Ball, Controlled, Freshness, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides,
-    SwitchSides, Tracking, Velocity,
+    Ball, Controlled, Detections, Freshness, GameState, Heading, Pitch, Pose, Robot, SetGameState,
+    Sides, SwitchSides, Tracking, Velocity,
 };
 
 /// A running console: where it listens, and its end of the channels.
@@ -75,6 +76,16 @@ impl Console {
     }
 }
 
+/// Where the newest frame is on its way to the radio: when it was
+/// captured (on the `Time` clock) and the wall-clock marks of its tick.
+#[derive(Resource, Default)]
+pub struct FrameClock {
+    captured_at: Option<f64>,
+    taken_in: Option<(f64, Instant)>,
+    acted: Option<Instant>,
+    last: Option<Latency>,
+}
+
 /// Adds a started [`Console`] to a match app.
 pub struct ConsolePlugin {
     console: Mutex<Option<Console>>,
@@ -108,9 +119,21 @@ impl Plugin for ConsolePlugin {
             ));
         }
         app.insert_resource(console)
+            .init_resource::<FrameClock>()
             .add_systems(
                 PreUpdate,
                 apply_console_requests.in_set(ControlSystems::Ingest),
+            )
+            .add_systems(
+                Update,
+                (
+                    note_frames
+                        .in_set(ControlSystems::Smooth)
+                        .before(crate::world::systems::smooth_detections),
+                    note_actions
+                        .in_set(ControlSystems::Act)
+                        .after(crate::plan::plugin::send_actions),
+                ),
             )
             .add_systems(PostUpdate, publish_snapshot.in_set(ControlSystems::Report));
     }
@@ -140,6 +163,46 @@ pub fn apply_console_requests(
     }
 }
 
+/// A frame came in this tick: note its capture time and the tick's start.
+pub fn note_frames(
+    time: Res<Time>,
+    mut frames: MessageReader<Detections>,
+    mut clock: ResMut<FrameClock>,
+) {
+    if let Some(newest) = frames.read().map(|d| d.captured_at).reduce(f64::max) {
+        clock.captured_at = Some(newest);
+        clock.taken_in = Some((time.elapsed_secs_f64(), Instant::now()));
+        clock.acted = None;
+    }
+}
+
+/// The planner's actions for this tick are out.
+pub fn note_actions(mut clock: ResMut<FrameClock>) {
+    if clock.taken_in.is_some() && clock.acted.is_none() {
+        clock.acted = Some(Instant::now());
+    }
+}
+
+/// The frame's latency once the radio has been written (in `Report`).
+fn latency(clock: &mut FrameClock) -> Option<Latency> {
+    if let (Some(captured), Some((tick, started)), Some(acted)) =
+        (clock.captured_at, clock.taken_in, clock.acted)
+    {
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1000.0;
+        let vision_ms = ((tick - captured) * 1000.0).max(0.0);
+        let control_ms = ms(acted.duration_since(started));
+        let radio_ms = ms(acted.elapsed());
+        clock.last = Some(Latency {
+            vision_ms,
+            control_ms,
+            radio_ms,
+            total_ms: vision_ms + control_ms + radio_ms,
+        });
+        clock.taken_in = None;
+    }
+    clock.last
+}
+
 fn tracked(pose: &Pose, velocity: &Velocity, tracking: &Tracking) -> Tracked {
     Tracked {
         at: pose.pitch.to_array(),
@@ -160,6 +223,7 @@ pub fn publish_snapshot(
     pitch: Res<Pitch>,
     links: Option<Res<LinkStats>>,
     plan: Option<Res<ActivePlan>>,
+    mut clock: ResMut<FrameClock>,
     ball: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
     robots: Query<(
         &Robot,
@@ -233,6 +297,7 @@ pub fn publish_snapshot(
         links,
         defend_point,
         plan,
+        latency: latency(&mut clock),
     };
     match serde_json::to_string(&snapshot) {
         Ok(json) => {

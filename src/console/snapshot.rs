@@ -73,6 +73,19 @@ pub struct LinkView {
     pub last_error: Option<String>,
 }
 
+/// How long the newest frame took from capture to the radio, by stage, ms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Latency {
+    /// From capture to the tick that took it in (camera, vision, waiting).
+    pub vision_ms: f64,
+    /// From then to the planner's actions (smoothing, assessing, deciding).
+    pub control_ms: f64,
+    /// From the actions to the radio write (encoding, the link).
+    pub radio_ms: f64,
+    /// All of it.
+    pub total_ms: f64,
+}
+
 /// Everything the page shows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Snapshot {
@@ -100,6 +113,8 @@ pub struct Snapshot {
     pub defend_point: Option<[f64; 2]>,
     /// The plan in use, if any.
     pub plan: Option<PlanView>,
+    /// The newest frame's latency, once a frame has come in.
+    pub latency: Option<Latency>,
 }
 
 /// A freshness as the page names it.

@@ -227,6 +227,9 @@ impl Match {
                     camera: None,
                 },
             );
+            // The first update runs at time 0, as the simulation starts:
+            // from then on both clocks move on by one tick together.
+            app.update();
             teams.push(TeamRun { color, app });
         }
         robots.sort_by_key(|(k, _)| *k);
