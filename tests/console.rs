@@ -150,6 +150,12 @@ fn snapshots_of_a_simulated_match_arrive_over_http_and_websocket() {
         }
     };
     assert!(later["time"].as_f64() > first["time"].as_f64());
+    // The operator stops the simulated match from the console.
+    assert_ne!(m.our_state(), GameState::Stopped);
+    let (status, body) = post(addr, r#"{"command": "stop"}"#);
+    assert_eq!(status, 202, "{body}");
+    m.tick();
+    assert_eq!(m.our_state(), GameState::Stopped);
     // The page itself.
     let (status, page) = http(addr, "GET", "/", &[], "");
     assert_eq!(status, 200);
