@@ -10,7 +10,7 @@ use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
 use tractor_crab::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
 use tractor_crab::protocol::Address;
 use tractor_crab::world::{
-    BallDetection, Detections, Pitch, PlateColor, RobotDetection, Side, TeamColor, WorldParams,
+    BallDetection, Detections, Pitch, PlateColor, RobotDetection, Side, TeamColor,
 };
 
 fn tick(c: &mut Criterion) {
@@ -28,13 +28,8 @@ fn tick(c: &mut Criterion) {
     add_match_plugins(
         &mut app,
         MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: Pitch::built_in(0).unwrap(),
-            params: WorldParams::default(),
             radios,
-            plan: None,
-            camera: None,
+            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
         },
     );
     app.update();

@@ -82,6 +82,27 @@ pub struct MatchSetup {
     pub camera: Option<String>,
 }
 
+impl MatchSetup {
+    /// A match of `color` defending the `goal` side on `pitch`, with the
+    /// built-in world parameters and nothing else: no radios, no plan, no
+    /// camera (set those with struct update syntax).
+    pub fn new(
+        color: crate::world::TeamColor,
+        goal: crate::world::Side,
+        pitch: crate::world::Pitch,
+    ) -> MatchSetup {
+        MatchSetup {
+            color,
+            goal,
+            pitch,
+            params: crate::world::WorldParams::default(),
+            radios: crate::comms::Radios::default(),
+            plan: None,
+            camera: None,
+        }
+    }
+}
+
 /// The plugins of a match, on any app: world model, radios and, given a
 /// plan, the planner.
 pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {

@@ -13,10 +13,9 @@ use std::time::{Duration, Instant};
 use base64::Engine;
 use serde_json::{Value, json};
 use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
-use tractor_crab::comms::Radios;
 use tractor_crab::console::ConsoleConfig;
 use tractor_crab::console::plugin::{Console, ConsolePlugin};
-use tractor_crab::world::{GameState, Pitch, Side, Team, TeamColor, WorldParams};
+use tractor_crab::world::{GameState, Pitch, Side, Team, TeamColor};
 
 /// One JSON request to chromedriver.
 fn call(addr: SocketAddr, method: &str, path: &str, body: Option<Value>) -> Value {
@@ -100,15 +99,7 @@ fn the_page_draws_the_pitch_and_its_kickoff_button_changes_the_game_state() {
     let mut app = headless_app(Duration::from_millis(33));
     add_match_plugins(
         &mut app,
-        MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: Pitch::built_in(0).unwrap(),
-            params: WorldParams::default(),
-            radios: Radios::default(),
-            plan: None,
-            camera: None,
-        },
+        MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap()),
     );
     app.add_plugins(ConsolePlugin::new(console));
     app.update();

@@ -8,7 +8,6 @@ use std::path::Path;
 use std::time::Duration;
 
 use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
-use tractor_crab::comms::Radios;
 use tractor_crab::console::ConsoleConfig;
 use tractor_crab::console::plugin::{Console, ConsolePlugin};
 use tractor_crab::sim::game::{Match, MatchConfig};
@@ -56,15 +55,7 @@ fn match_app(console: Console) -> bevy_app::App {
     let mut app = headless_app(Duration::from_millis(33));
     add_match_plugins(
         &mut app,
-        MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: Pitch::built_in(0).unwrap(),
-            params: WorldParams::default(),
-            radios: Radios::default(),
-            plan: None,
-            camera: None,
-        },
+        MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap()),
     );
     app.add_plugins(ConsolePlugin::new(console));
     app.update();
@@ -376,15 +367,7 @@ fn the_camera_view_streams_the_frame_and_each_colours_mask() {
     let mut app = headless_app(Duration::from_millis(33));
     add_match_plugins(
         &mut app,
-        MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: pitch.clone(),
-            params: WorldParams::default(),
-            radios: Radios::default(),
-            plan: None,
-            camera: None,
-        },
+        MatchSetup::new(TeamColor::Blue, Side::Left, pitch.clone()),
     );
     let still = frame.clone();
     app.add_plugins(VisionPlugin::with_opener(

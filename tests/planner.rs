@@ -9,7 +9,7 @@ use std::time::Duration;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
-use tractor_crab::comms::{Radios, SendInstructions};
+use tractor_crab::comms::SendInstructions;
 use tractor_crab::plan::decide::{Memory, Role, decide};
 use tractor_crab::plan::facts::{BallFacts, Facts, RobotFacts};
 use tractor_crab::plan::plugin::{ActivePlan, Planner};
@@ -349,16 +349,12 @@ fn match_app(plan_path: Option<std::path::PathBuf>) -> bevy_app::App {
     add_match_plugins(
         &mut app,
         MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: Pitch::built_in(0).unwrap(),
             params: WorldParams {
                 vision_delay: 0.0,
                 ..WorldParams::default()
             },
-            radios: Radios::default(),
             plan: Some(ActivePlan::new(plan, plan_path)),
-            camera: None,
+            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
         },
     );
     app.init_resource::<Sent>().add_systems(

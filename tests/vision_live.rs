@@ -12,7 +12,7 @@ use crossbeam_channel::{Receiver, Sender};
 use glam::DVec2;
 use opencv::core::Mat;
 use tractor_crab::app::{ControlSystems, MatchSetup, add_match_plugins, headless_app};
-use tractor_crab::comms::{Radios, SendInstructions};
+use tractor_crab::comms::SendInstructions;
 use tractor_crab::plan::{self, plugin::ActivePlan};
 use tractor_crab::protocol::Instruction;
 use tractor_crab::vision::VisionError;
@@ -63,16 +63,12 @@ fn app() -> (bevy_app::App, Sender<Receiver<Mat>>, Sender<Mat>) {
     add_match_plugins(
         &mut app,
         MatchSetup {
-            color: TeamColor::Blue,
-            goal: Side::Left,
-            pitch: Pitch::built_in(0).unwrap(),
             params: WorldParams {
                 vision_delay: 0.0,
                 ..WorldParams::default()
             },
-            radios: Radios::default(),
             plan: Some(ActivePlan::new(game, None)),
-            camera: None,
+            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
         },
     );
     let (cameras, opened) = crossbeam_channel::unbounded::<Receiver<Mat>>();

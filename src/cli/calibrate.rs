@@ -96,11 +96,10 @@ fn pitch_path(p: &PitchRef) -> PathBuf {
 }
 
 /// Check and write a rewritten pitch file.
-fn write_pitch(path: &PathBuf, text: Option<String>) -> Result<()> {
+fn write_pitch(path: &std::path::Path, text: Option<String>) -> Result<()> {
     let text =
         text.with_context(|| format!("{}: the fields to update were not found", path.display()))?;
-    crate::world::Pitch::parse(&text, &path.display().to_string())?;
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    calibrate::write_pitch(path, &text)?;
     println!("wrote {}", path.display());
     Ok(())
 }
@@ -148,7 +147,7 @@ pub fn run(cmd: &CalibrateCommand) -> Result<ExitCode> {
                 bail!("{}: not an image OpenCV can read", args.frame.display());
             }
             let path = pitch_path(&args.pitch);
-            let mut text = crate::assets::read(&path)?;
+            let text = crate::assets::read(&path)?;
             let samples = if args.sample.is_empty() {
                 if !window::display_present() {
                     bail!(
@@ -172,6 +171,7 @@ pub fn run(cmd: &CalibrateCommand) -> Result<ExitCode> {
             } else {
                 args.sample.clone()
             };
+            let mut ranges = Vec::new();
             for colour in picker::COLOURS {
                 let points: Vec<(i32, i32)> = samples
                     .iter()
@@ -183,14 +183,11 @@ pub fn run(cmd: &CalibrateCommand) -> Result<ExitCode> {
                 }
                 let range = calibrate::colour_range(&frame, &points)?;
                 println!("{colour}: {range:?}");
-                if args.write {
-                    text = calibrate::rewrite_colour(&text, colour, range).with_context(|| {
-                        format!("{}: no `{colour}` range to update", path.display())
-                    })?;
-                }
+                ranges.push((colour, range));
             }
             if args.write {
-                write_pitch(&path, Some(text))?;
+                calibrate::save_colours(&path, &ranges)?;
+                println!("wrote {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -14,7 +14,7 @@ use opencv::prelude::*;
 use crate::vision::VisionError;
 use crate::vision::annotate::annotate;
 use crate::vision::calibrate;
-use crate::vision::picker::{COLOURS, range_of};
+use crate::vision::picker::COLOURS;
 use crate::vision::pipeline::colour_mask;
 use crate::vision::plugin::LatestFrame;
 use crate::world::pitch::{HsvRange, HsvRanges};
@@ -80,8 +80,10 @@ impl CameraFeed {
         samples[k].push((x, y));
         let range = calibrate::colour_range(&frame, &samples[k])
             .map_err(|e| Refused(500, e.to_string()))?;
-        if let Ok(mut h) = self.hsv.write() {
-            *range_mut(&mut h, colour) = range;
+        if let Ok(mut h) = self.hsv.write()
+            && let Some(r) = h.get_mut(colour)
+        {
+            *r = range;
         }
         Ok(range)
     }
@@ -102,33 +104,21 @@ impl CameraFeed {
             .pitch_file
             .clone()
             .ok_or(Refused(409, "this run has no pitch file to save to".into()))?;
-        let mut text = std::fs::read_to_string(&path)
-            .map_err(|e| Refused(500, format!("{}: {e}", path.display())))?;
         let samples = self.samples.lock().map(|s| s.clone()).unwrap_or_default();
         let ranges = self.ranges();
-        let mut any = false;
-        for (colour, s) in COLOURS.iter().zip(&samples) {
-            if s.is_empty() {
-                continue;
-            }
-            any = true;
-            text = calibrate::rewrite_colour(&text, colour, range_of(&ranges, colour)).ok_or(
-                Refused(
-                    500,
-                    format!("{}: no `{colour}` range to update", path.display()),
-                ),
-            )?;
-        }
-        if !any {
+        let sampled: Vec<(&str, HsvRange)> = COLOURS
+            .iter()
+            .zip(&samples)
+            .filter(|(_, s)| !s.is_empty())
+            .filter_map(|(c, _)| ranges.get(c).map(|r| (*c, r)))
+            .collect();
+        if sampled.is_empty() {
             return Err(Refused(
                 409,
                 "no colour sampled yet: click on the camera view".into(),
             ));
         }
-        crate::world::Pitch::parse(&text, &path.display().to_string())
-            .map_err(|e| Refused(500, e.to_string()))?;
-        std::fs::write(&path, text)
-            .map_err(|e| Refused(500, format!("{}: {e}", path.display())))?;
+        calibrate::save_colours(&path, &sampled).map_err(|e| Refused(500, e.to_string()))?;
         Ok(path)
     }
 }
@@ -137,21 +127,18 @@ impl CameraFeed {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Refused(pub u16, pub String);
 
-fn index(colour: &str) -> Result<usize, Refused> {
-    COLOURS.iter().position(|c| *c == colour).ok_or(Refused(
-        400,
-        format!("`{colour}` is no marker colour: red, yellow, blue, green or pink"),
-    ))
+/// A marker colour by its name, any case.
+fn marker(name: &str) -> Result<&'static str, String> {
+    COLOURS
+        .iter()
+        .find(|c| c.eq_ignore_ascii_case(name))
+        .copied()
+        .ok_or_else(|| format!("`{name}` is no marker colour: red, yellow, blue, green or pink"))
 }
 
-fn range_mut<'a>(h: &'a mut HsvRanges, colour: &str) -> &'a mut HsvRange {
-    match colour {
-        "red" => &mut h.red,
-        "yellow" => &mut h.yellow,
-        "blue" => &mut h.blue,
-        "green" => &mut h.green,
-        _ => &mut h.pink,
-    }
+fn index(colour: &str) -> Result<usize, Refused> {
+    let c = marker(colour).map_err(|why| Refused(400, why))?;
+    Ok(COLOURS.iter().position(|k| *k == c).unwrap_or(0))
 }
 
 /// The MJPEG part boundary.
@@ -164,25 +151,21 @@ pub const FPS: u64 = 10;
 pub fn mask_of(query: Option<&str>) -> Result<Option<&'static str>, String> {
     match query {
         None | Some("") => Ok(None),
-        Some(q) => COLOURS
-            .iter()
-            .find(|c| c.eq_ignore_ascii_case(q))
-            .map(|c| Some(*c))
-            .ok_or_else(|| format!("`{q}` is no marker colour: red, yellow, blue, green or pink")),
+        Some(q) => marker(q).map(Some),
     }
 }
 
 /// The latest frame as a JPEG: annotated, or one colour's mask.
 pub fn jpeg(feed: &CameraFeed, mask: Option<&str>) -> Result<Option<Vec<u8>>, VisionError> {
-    let Some((frame, seen)) = feed.latest.lock().ok().and_then(|l| l.clone()) else {
+    // A copy of its own, so the vision thread is not held up.
+    let Some((mut frame, seen)) = feed.latest.lock().ok().and_then(|l| l.clone()) else {
         return Ok(None);
     };
     let image = match mask {
-        Some(colour) => colour_mask(&frame, range_of(&feed.ranges(), colour))?,
+        Some(colour) => colour_mask(&frame, feed.ranges().get(colour).unwrap_or_default())?,
         None => {
-            let mut shown = frame.try_clone()?;
-            annotate(&mut shown, &seen)?;
-            shown
+            annotate(&mut frame, &seen)?;
+            frame
         }
     };
     let mut out: Vector<u8> = Vector::new();

@@ -121,9 +121,14 @@ impl Camera {
         }
     }
 
+    /// Whether a frame is due at `now` (s).
+    pub fn due(&self, now: f64) -> bool {
+        now + 1e-9 >= self.next_frame
+    }
+
     /// Take a frame at `now` (s) if one is due.
     pub fn capture(&mut self, now: f64, ball: DVec2, robots: &[Seen]) {
-        if now + 1e-9 < self.next_frame {
+        if !self.due(now) {
             return;
         }
         self.next_frame += 1.0 / self.params.camera_fps;

@@ -134,8 +134,6 @@ pub struct Match {
     defender_plate: PlateColor,
     now_ms: u64,
     tick_ms: u32,
-    /// The state every team was told last, from blue's view.
-    pub state: GameState,
     /// The figures so far.
     pub stats: MatchStats,
     last_touch: Option<usize>,
@@ -218,13 +216,10 @@ impl Match {
             add_match_plugins(
                 &mut app,
                 MatchSetup {
-                    color,
-                    goal,
-                    pitch: pitch.clone(),
                     params: world.clone(),
                     radios: Radios(radios),
                     plan: Some(ActivePlan::new(plan, None)),
-                    camera: None,
+                    ..MatchSetup::new(color, goal, pitch.clone())
                 },
             );
             // The first update runs at time 0, as the simulation starts:
@@ -247,7 +242,6 @@ impl Match {
             pitch,
             now_ms: 0,
             tick_ms,
-            state: GameState::Stopped,
             stats: MatchStats::default(),
             last_touch: None,
             kicks_seen: [0; 4],
@@ -322,11 +316,6 @@ impl Match {
             };
             t.app.world_mut().write_message(SetGameState(s));
         }
-        self.state = if for_team == TeamColor::Blue {
-            state
-        } else {
-            flip(state)
-        };
     }
 
     /// The true poses, as the camera would see them.
@@ -368,9 +357,12 @@ impl Match {
                     calls.push(call);
                 }
             }
-            let seen = self.seen();
+            // The poses are gathered only for a frame (25 a second, not 1000).
             let now = self.now();
-            self.camera.capture(now, self.physics.ball_at(), &seen);
+            if self.camera.due(now) {
+                let seen = self.seen();
+                self.camera.capture(now, self.physics.ball_at(), &seen);
+            }
         }
         if let Some((due, kicker)) = self.pending_kickoff
             && self.now_ms >= due

@@ -213,6 +213,26 @@ pub fn rewrite_colour(text: &str, colour: &str, range: HsvRange) -> Option<Strin
     Some(out)
 }
 
+/// Write a rewritten pitch file, once it is checked to be a pitch.
+pub fn write_pitch(path: &Path, text: &str) -> Result<(), VisionError> {
+    crate::world::Pitch::parse(text, &path.display().to_string())
+        .map_err(|e| VisionError::PitchFile(e.to_string()))?;
+    std::fs::write(path, text)
+        .map_err(|e| VisionError::PitchFile(format!("writing {}: {e}", path.display())))
+}
+
+/// Write colour ranges into the pitch file at `path`, keeping the rest of it.
+pub fn save_colours(path: &Path, ranges: &[(&str, HsvRange)]) -> Result<(), VisionError> {
+    let mut text = std::fs::read_to_string(path)
+        .map_err(|e| VisionError::PitchFile(format!("{}: {e}", path.display())))?;
+    for &(colour, range) in ranges {
+        text = rewrite_colour(&text, colour, range).ok_or_else(|| {
+            VisionError::PitchFile(format!("{}: no `{colour}` range to update", path.display()))
+        })?;
+    }
+    write_pitch(path, &text)
+}
+
 /// The pitch file a built-in pitch number is written to.
 pub fn pitch_file(n: u8) -> PathBuf {
     let rel = Path::new("assets/pitches").join(format!("pitch{n}.ron"));

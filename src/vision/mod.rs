@@ -35,4 +35,7 @@ pub enum VisionError {
     /// A frame source that cannot be opened or read.
     #[error("{0}")]
     Source(String),
+    /// A pitch file that cannot be updated.
+    #[error("{0}")]
+    PitchFile(String),
 }

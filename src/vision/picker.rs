@@ -15,7 +15,7 @@ use opencv::prelude::*;
 use super::VisionError;
 use super::calibrate::colour_range;
 use super::pipeline::colour_mask;
-use crate::world::pitch::{HsvRange, HsvRanges};
+use crate::world::pitch::HsvRanges;
 
 /// The colours in the order they are sampled.
 pub const COLOURS: [&str; 5] = ["red", "yellow", "blue", "green", "pink"];
@@ -179,7 +179,7 @@ impl Picker {
             return Ok(out);
         };
         let range = if self.current().is_empty() {
-            range_of(ranges, colour)
+            ranges.get(colour).unwrap_or_default()
         } else {
             colour_range(frame, self.current())?
         };
@@ -219,17 +219,6 @@ impl Picker {
             )?;
         }
         Ok(out)
-    }
-}
-
-/// One colour's range in the pitch file's ranges.
-pub fn range_of(ranges: &HsvRanges, colour: &str) -> HsvRange {
-    match colour {
-        "red" => ranges.red,
-        "yellow" => ranges.yellow,
-        "blue" => ranges.blue,
-        "green" => ranges.green,
-        _ => ranges.pink,
     }
 }
 

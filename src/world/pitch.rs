@@ -90,6 +90,26 @@ pub struct HsvRanges {
     pub pink: HsvRange,
 }
 
+impl HsvRanges {
+    /// A colour's range by its name (`red`, `yellow`, `blue`, `green`, `pink`).
+    pub fn get(&self, colour: &str) -> Option<HsvRange> {
+        let mut copy = *self;
+        copy.get_mut(colour).map(|r| *r)
+    }
+
+    /// A colour's range by its name, to change.
+    pub fn get_mut(&mut self, colour: &str) -> Option<&mut HsvRange> {
+        match colour {
+            "red" => Some(&mut self.red),
+            "yellow" => Some(&mut self.yellow),
+            "blue" => Some(&mut self.blue),
+            "green" => Some(&mut self.green),
+            "pink" => Some(&mut self.pink),
+            _ => None,
+        }
+    }
+}
+
 /// A pitch file, as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
