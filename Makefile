@@ -34,10 +34,9 @@ testdeps:
 	fi
 
 # Python's OpenCV at Debian's version (4.6), for the test that checks our
-# camera calibration against OpenCV's own; the test skips without it.
+# camera calibration against OpenCV's own; the test fails without it.
 pydeps:
-	@python3 -c 'import cv2' 2>/dev/null || python3 -m pip install -q "opencv-python-headless==4.6.0.66" "numpy<2" \
-		|| echo "(no Python cv2: the calibration cross-check will be skipped)"
+	@python3 -c 'import cv2' 2>/dev/null || python3 -m pip install -q "opencv-python-headless==4.6.0.66" "numpy<2"
 
 # rustfmt and clippy, when the toolchain came without them.
 toolchain:

@@ -1,7 +1,7 @@
 //! Builds the App: the control stages in their one fixed order, and the schedule.
 //!
 //! One tick runs `PreUpdate: Ingest`, then `Update: Smooth, Assess, Decide,
-//! Act`, then `PostUpdate: Transmit, Report` (see DESIGN.md). Feature plugins add
+//! Act`, then `PostUpdate: Transmit, Report` (docs/architecture.md). Feature plugins add
 //! systems only into these sets; they are chained here and nowhere else.
 //! Logic reads bevy `Time`: live runs advance it from the real clock, tests
 //! and the simulator by fixed steps ([`headless_app`]).

@@ -3,7 +3,7 @@
 //! `crab` watches a pitch with an overhead camera, keeps a smoothed model of
 //! the world, picks goals and actions for our robots from plans written as
 //! RON files, and radios instructions to the robots over a serial RF link.
-//! See `DESIGN.md` in the project's shared folder for the architecture.
+//! The architecture is in `docs/architecture.md`, the user's guide in `docs/`.
 //! The modules:
 //!
 //! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);

@@ -3,7 +3,7 @@
 //! clicks "Kickoff us" and sees the game state change in the ECS and on
 //! the page, and saves a screenshot as `target/test-output/console.png`.
 //! `make testdeps` installs Debian's chromium and chromium-driver; without
-//! them the test skips with a message, except under CI, where it fails.
+//! them the test fails, saying so.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -84,14 +84,10 @@ fn have(tool: &str) -> bool {
 
 #[test]
 fn the_page_draws_the_pitch_and_its_kickoff_button_changes_the_game_state() {
-    if !have("chromedriver") || !have("chromium") {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must have chromium and chromium-driver (make testdeps installs them)"
-        );
-        eprintln!("skipped: chromium or chromedriver is not installed (make testdeps)");
-        return;
-    }
+    assert!(
+        have("chromedriver") && have("chromium"),
+        "this test needs chromium and chromium-driver (make testdeps installs them)"
+    );
     // The match, with its console.
     let config = ConsoleConfig::new("127.0.0.1:0".parse().unwrap(), None).unwrap();
     let console = Console::start(&config).unwrap();

@@ -1,20 +1,30 @@
 //! Calibration: chessboard intrinsics on the real pitch-1 frames
-//! (`../shared/data/sdp2016/chessboard-pitch1/`, skipped when absent),
-//! compared with OpenCV's own calibration through Python's cv2 where that
-//! is installed; colour ranges from samples.
+//! (`tests/data/chessboard-pitch1/`, which the tests fail without),
+//! compared with OpenCV's own calibration through Python's cv2 (which
+//! `make test` installs; the test fails without it); colour ranges from
+//! samples.
 
 use std::path::PathBuf;
 use std::process::Command;
 
-fn boards() -> Option<String> {
-    let dir =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/sdp2016/chessboard-pitch1");
-    if dir.exists() {
-        Some(dir.join("*.png").to_string_lossy().into_owned())
-    } else {
-        eprintln!("skipped: {} is absent", dir.display());
-        None
-    }
+/// The glob of the 24 chessboard frames in the repository's test data; the
+/// test fails when they are missing.
+fn boards() -> String {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/chessboard-pitch1");
+    let n = std::fs::read_dir(&dir)
+        .map(|d| {
+            d.filter_map(Result::ok)
+                .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+                .count()
+        })
+        .unwrap_or(0);
+    assert_eq!(
+        n,
+        24,
+        "test data {} should hold the 24 chessboard frames (see tests/data/README.md)",
+        dir.display()
+    );
+    dir.join("*.png").to_string_lossy().into_owned()
 }
 
 fn calibrate_json(glob: &str) -> serde_json::Value {
@@ -36,7 +46,7 @@ fn calibrate_json(glob: &str) -> serde_json::Value {
 
 #[test]
 fn all_24_boards_are_found_with_a_small_reprojection_error() {
-    let Some(glob) = boards() else { return };
+    let glob = boards();
     let v = calibrate_json(&glob);
     assert_eq!(v["used"].as_array().unwrap().len(), 24);
     assert!(v["missed"].as_array().unwrap().is_empty());
@@ -47,7 +57,7 @@ fn all_24_boards_are_found_with_a_small_reprojection_error() {
 
 #[test]
 fn the_figures_match_opencvs_own_calibration() {
-    let Some(glob) = boards() else { return };
+    let glob = boards();
     let script = format!(
         r#"
 import cv2, glob, numpy as np, json
@@ -64,12 +74,12 @@ print(json.dumps({{"n": len(objs), "rms": rms, "fx": k[0, 0], "fy": k[1, 1], "cx
 "#
     );
     let py = Command::new("python3").args(["-c", &script]).output();
-    let Some(py) = py.ok().filter(|o| o.status.success()) else {
-        eprintln!(
-            "skipped: Python's cv2 is not installed (pip install opencv-python-headless numpy)"
-        );
-        return;
-    };
+    let py = py.expect("python3 runs");
+    assert!(
+        py.status.success(),
+        "Python's cv2 did not run (make pydeps installs opencv-python-headless 4.6): {}",
+        String::from_utf8_lossy(&py.stderr)
+    );
     let theirs: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
     let ours = calibrate_json(&glob);
     eprintln!("ours {ours}\ntheirs {theirs}");
@@ -82,7 +92,7 @@ print(json.dumps({{"n": len(objs), "rms": rms, "fx": k[0, 0], "fy": k[1, 1], "cx
 
 #[test]
 fn write_updates_a_pitch_file_and_keeps_its_comments() {
-    let Some(glob) = boards() else { return };
+    let glob = boards();
     let dir = std::env::temp_dir().join(format!("crab-calib-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("pitch1.ron");
@@ -212,19 +222,15 @@ struct Xvfb {
 }
 
 impl Xvfb {
-    /// Start one, or `None` (with a message) where Xvfb or xdotool is not
-    /// installed; under CI, where `make test` installs both, that fails.
-    fn start() -> Option<Xvfb> {
+    /// Start one; the test fails where Xvfb or xdotool is not installed
+    /// (`make testdeps` installs both).
+    fn start() -> Xvfb {
         use std::io::BufRead;
         let have = |tool: &str, arg: &str| Command::new(tool).arg(arg).output().is_ok();
-        if !have("Xvfb", "-help") || !have("xdotool", "version") {
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "CI must have Xvfb and xdotool (make testdeps installs them)"
-            );
-            eprintln!("skipped: Xvfb or xdotool is not installed (make testdeps)");
-            return None;
-        }
+        assert!(
+            have("Xvfb", "-help") && have("xdotool", "version"),
+            "this test needs Xvfb and xdotool (make testdeps installs them)"
+        );
         let mut child = Command::new("Xvfb")
             .args(["-displayfd", "1", "-screen", "0", "1024x768x24"])
             .args(["-nolisten", "tcp"])
@@ -236,10 +242,10 @@ impl Xvfb {
         std::io::BufReader::new(child.stdout.take().unwrap())
             .read_line(&mut line)
             .unwrap();
-        Some(Xvfb {
+        Xvfb {
             child,
             display: format!(":{}", line.trim()),
-        })
+        }
     }
 
     fn xdotool(&self, args: &[&str]) -> String {
@@ -302,7 +308,7 @@ fn expect(rx: &std::sync::mpsc::Receiver<String>, needle: &str) {
 
 #[test]
 fn colours_are_clicked_in_a_window() {
-    let Some(x) = Xvfb::start() else { return };
+    let x = Xvfb::start();
     let (dir, img, file, b, c) = marker_frame("window");
     let (mut crab, rx) = picker_on(&x, &file, &img);
     expect(&rx, "click samples of each colour");

@@ -1,5 +1,5 @@
 //! The vision pipeline on synthetic frames over the real empty-pitch frames
-//! (`../shared/data/sdp2016/backgrounds/`, skipped with a message when absent)
+//! (`tests/data/backgrounds/`, which the test fails without)
 //! and over procedural ones.
 
 use std::path::PathBuf;
@@ -10,23 +10,25 @@ use tractor_crab::vision::pipeline::Pipeline;
 use tractor_crab::vision::render::{Drawing, DrawnRobot, Renderer};
 use tractor_crab::world::{Pitch, PlateColor, TeamColor};
 
-fn shared(file: &str) -> Option<PathBuf> {
+/// A file of the repository's test data; the test fails when it is missing.
+fn data(file: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/sdp2016")
+        .join("tests/data")
         .join(file);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} is absent", p.display());
-        None
-    }
+    assert!(
+        p.is_file(),
+        "test data {} is missing: it is part of the repository (see tests/data/README.md)",
+        p.display()
+    );
+    p
 }
 
-fn background(file: &str) -> Option<Mat> {
-    let path = shared(file)?;
-    let m = opencv::imgcodecs::imread(&path, opencv::imgcodecs::IMREAD_COLOR).unwrap();
+fn background(file: &str) -> Mat {
+    let path = data(file);
+    let m = opencv::imgcodecs::imread(&path.to_string_lossy(), opencv::imgcodecs::IMREAD_COLOR)
+        .unwrap();
     assert!(!m.empty(), "{} did not load", path.display());
-    Some(m)
+    m
 }
 
 /// Random poses: up to four robots (distinct plates), a ball, apart from
@@ -156,7 +158,7 @@ fn five_hundred_random_poses_on_the_real_pitches() {
         (0u8, "backgrounds/pitch0-room-3D03.png", 0.3),
         (1, "backgrounds/pitch1-room-3D04.png", 0.3),
     ] {
-        let Some(bg) = background(file) else { return };
+        let bg = background(file);
         let pitch = Pitch::built_in(n).unwrap();
         check(
             file,
@@ -171,7 +173,7 @@ fn the_empty_real_pitches_show_nothing() {
         (0u8, "backgrounds/pitch0-room-3D03.png"),
         (1, "backgrounds/pitch1-room-3D04.png"),
     ] {
-        let Some(bg) = background(file) else { return };
+        let bg = background(file);
         let seen = Pipeline::new(&Pitch::built_in(n).unwrap())
             .unwrap()
             .process(&bg)

@@ -72,7 +72,7 @@ impl Table {
 mod tests {
     use super::*;
 
-    /// REFERENCE.md's distance table (s -> mm).
+    /// The 2016 firmware's distance table (s -> mm; docs/reference-2016.md).
     fn distance() -> Table {
         let points = [
             (17, 0.0),

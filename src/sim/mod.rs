@@ -1,4 +1,4 @@
-//! The simulator (DESIGN.md, "Simulation"): it replaces only the hardware
+//! The simulator (docs/simulator.md): it replaces only the hardware
 //! edge, camera, radio and robot bodies, so everything between runs as in a
 //! real match.
 //!
