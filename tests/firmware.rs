@@ -54,7 +54,7 @@ fn every_valid_packet_is_acknowledged_and_nothing_else() {
     stream.extend(&bad_checksum);
     stream.extend(b"\r\n");
     stream.extend(b"garbage\r\n");
-    stream.extend(good.ack().to_line()); // an ack is never acked
+    stream.extend(good.ack().line_bytes()); // an ack is never acked
     stream.extend(b"\n\r\n");
     let second = packet_to(Address::Defender, "BRAKE 5");
     stream.extend(second.to_line());

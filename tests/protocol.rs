@@ -52,7 +52,7 @@ fn hand_worked_packets() {
     assert_eq!(p.encode(), "1cBg08");
     assert_eq!(p.to_line(), b"1cBg08\r\n");
     // Its acknowledgement from the robot: target c, the packet's checksum.
-    assert_eq!(p.ack().encode(), "c$08");
+    assert_eq!(p.ack().to_string(), "c$08");
 
     // STRAIT -200 to the attacker: 02 38 ff -> 000000|100011|100011|111111 -> "Ajj/".
     // Even: '2'(54) ^ 'A'(0) ^ 'j'(35) = 21 -> 'V'. Odd: 'c'(28) ^ 'j'(35) ^ '/'(63) = 0 -> 'A'.
@@ -182,7 +182,7 @@ proptest! {
         let line = packet.encode();
         prop_assert_eq!(decode(line.as_bytes()), Ok(Message::Data(packet.clone())));
         // Through the line splitter too, as bytes arrive from a serial port.
-        let frames = LineSplitter::<256>::default().push_all(&packet.to_line());
+        let frames: Vec<_> = LineSplitter::<256>::default().push_all(&packet.to_line()).collect();
         prop_assert_eq!(frames, vec![Frame::Line(heapless::Vec::from_slice(line.as_bytes()).unwrap())]);
     }
 
@@ -247,7 +247,7 @@ proptest! {
         let mut stream = garbage.clone();
         stream.push(b'\n');
         stream.extend(packet.to_line());
-        let frames = LineSplitter::<60>::default().push_all(&stream);
+        let frames: Vec<_> = LineSplitter::<60>::default().push_all(&stream).collect();
         let last = frames.last().cloned();
         let expected = heapless::Vec::from_slice(packet.encode().as_bytes()).unwrap();
         prop_assert_eq!(last, Some(Frame::Line(expected)));

@@ -145,7 +145,7 @@ pub fn render(e: &Explanation) -> String {
 /// Run `crab packet explain`: exit 0, or 1 with a one-line reason.
 pub fn run(args: &ExplainArgs) -> Result<ExitCode> {
     let profile = match &args.profile {
-        Some(path) => RobotProfile::load(path)?,
+        Some(path) => crate::firmware::profile::load(path)?,
         None => RobotProfile::default(),
     };
     match explain(args, &profile) {

@@ -161,9 +161,9 @@ pub fn encode(args: &EncodeArgs) -> Result<String> {
 }
 
 /// A syntax error shown under the text it is about.
-pub fn caret(source: &str, e: crate::protocol::ProtocolError) -> anyhow::Error {
+pub fn caret(source: &str, e: crate::protocol::TextError) -> anyhow::Error {
     let column = match &e {
-        crate::protocol::ProtocolError::Syntax { column, .. } => *column,
+        crate::protocol::TextError::Syntax { column, .. } => *column,
         _ => 1,
     };
     anyhow::anyhow!(
@@ -190,7 +190,7 @@ pub fn decode_stream(mut input: impl Read, json: bool) -> Result<ExitCode> {
     let mut chunk = [0u8; 4096];
     loop {
         let n = input.read(&mut chunk).context("reading standard input")?;
-        let mut frames = splitter.push_all(&chunk[..n]);
+        let mut frames: Vec<_> = splitter.push_all(&chunk[..n]).collect();
         if n == 0 {
             // A last line without a newline still counts.
             frames.extend(splitter.push(b'\n'));

@@ -45,7 +45,7 @@ pub struct RobotArgs {
 /// Run the robot until interrupted.
 pub fn run(args: &RobotArgs) -> Result<ExitCode> {
     let profile = match &args.profile {
-        Some(path) => RobotProfile::load(path)?,
+        Some(path) => crate::firmware::profile::load(path)?,
         None => RobotProfile::default(),
     };
     // For a pty, the far end is kept open so that the pair lives.

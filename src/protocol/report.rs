@@ -9,7 +9,7 @@ use std::fmt;
 use serde::Serialize;
 
 use super::packet::{self, Message};
-use super::{ProtocolError, abi};
+use super::{ProtocolError, TextError, abi};
 
 /// What a valid line is, field by field.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -70,7 +70,7 @@ pub fn describe(line: &[u8]) -> Result<LineReport, ProtocolError> {
                 checksum: p.checksum().to_string(),
                 instructions,
                 message,
-                ack: p.target.is_device().then(|| p.ack().encode()),
+                ack: p.target.is_device().then(|| p.ack().to_string()),
             }
         }
     })
@@ -82,7 +82,7 @@ pub fn hex(bytes: &[u8]) -> String {
 }
 
 /// Parse hex digits, ignoring spaces, `:` and `_`, and a leading `0x`.
-pub fn parse_hex(text: &str) -> Result<Vec<u8>, ProtocolError> {
+pub fn parse_hex(text: &str) -> Result<Vec<u8>, TextError> {
     let text = text.trim();
     let text = text
         .strip_prefix("0x")
@@ -95,7 +95,7 @@ pub fn parse_hex(text: &str) -> Result<Vec<u8>, ProtocolError> {
             _ => match c.to_digit(16) {
                 Some(d) => digits.push(d as u8),
                 None => {
-                    return Err(ProtocolError::BadHex {
+                    return Err(TextError::BadHex {
                         reason: format!("`{c}` at column {} is not a hex digit", column + 1),
                     });
                 }
@@ -103,7 +103,7 @@ pub fn parse_hex(text: &str) -> Result<Vec<u8>, ProtocolError> {
         }
     }
     if digits.len() % 2 == 1 {
-        return Err(ProtocolError::BadHex {
+        return Err(TextError::BadHex {
             reason: format!("odd number of hex digits ({})", digits.len()),
         });
     }

@@ -7,7 +7,7 @@
 //! `SPIN 90deg` is `SPIN 5400`). [`format`] writes the canonical form back,
 //! which [`parse`] reads again to the same instructions.
 
-use super::ProtocolError;
+use super::TextError;
 use super::abi::Instruction;
 
 /// The names [`parse`] knows, in ABI order.
@@ -41,7 +41,7 @@ impl Kind {
 
 /// Parse a sequence of instructions in the text syntax. The error's column
 /// counts characters from 1.
-pub fn parse(text: &str) -> Result<Vec<Instruction>, ProtocolError> {
+pub fn parse(text: &str) -> Result<Vec<Instruction>, TextError> {
     let mut out = Vec::new();
     let mut start = 0;
     for piece in text.split_inclusive([';', '\n']) {
@@ -52,7 +52,7 @@ pub fn parse(text: &str) -> Result<Vec<Instruction>, ProtocolError> {
         start += piece.len();
     }
     if out.is_empty() {
-        return Err(ProtocolError::Syntax {
+        return Err(TextError::Syntax {
             column: 1,
             reason: "no instructions given".into(),
         });
@@ -95,14 +95,14 @@ fn words(item: &str, base: usize) -> Vec<Word<'_>> {
     out
 }
 
-fn syntax(text: &str, at: usize, reason: String) -> ProtocolError {
-    ProtocolError::Syntax {
+fn syntax(text: &str, at: usize, reason: String) -> TextError {
+    TextError::Syntax {
         column: text[..at].chars().count() + 1,
         reason,
     }
 }
 
-fn parse_item(text: &str, base: usize, item: &str) -> Result<Instruction, ProtocolError> {
+fn parse_item(text: &str, base: usize, item: &str) -> Result<Instruction, TextError> {
     let words = words(item, base);
     let name_word = &words[0];
     let name = name_word.text.to_ascii_uppercase();
@@ -179,7 +179,7 @@ fn argument(
     name: &str,
     kind: Kind,
     rest: &[Word<'_>],
-) -> Result<i64, ProtocolError> {
+) -> Result<i64, TextError> {
     let Some(first) = rest.first() else {
         return Err(syntax(
             text,
@@ -298,7 +298,7 @@ mod tests {
 
     fn column_of(text: &str) -> (usize, String) {
         match parse(text) {
-            Err(ProtocolError::Syntax { column, reason }) => (column, reason),
+            Err(TextError::Syntax { column, reason }) => (column, reason),
             other => panic!("{text:?} should be a syntax error, got {other:?}"),
         }
     }

@@ -67,15 +67,9 @@ pub fn parallax(p: DVec2, nadir: DVec2, camera_height: f64, plate_height: f64) -
     nadir + (p - nadir) * ((camera_height - plate_height) / camera_height)
 }
 
-/// An angle in (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let r = a.rem_euclid(std::f64::consts::TAU);
-    if r > std::f64::consts::PI {
-        r - std::f64::consts::TAU
-    } else {
-        r
-    }
-}
+/// An angle in (-pi, pi]: the firmware crate's, so both sides of the radio
+/// wrap alike.
+pub use crab_firmware::geometry::wrap_angle;
 
 #[cfg(test)]
 mod tests {

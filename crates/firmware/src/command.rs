@@ -5,10 +5,10 @@
 //! an opcode byte whose bit 7 marks it uninterruptible, then (for all but
 //! NOP) a little-endian 2-byte argument.
 
-use std::fmt;
+use core::fmt;
 
 use super::profile::RobotProfile;
-use crate::protocol::Instruction;
+use crab_protocol::Instruction;
 
 /// Bit 7 of the opcode: the command cannot be replaced once started.
 pub const UNINTERRUPTIBLE: u8 = 0x80;
@@ -212,6 +212,8 @@ pub fn raise_spin(arcmin: i16, min: i16) -> i16 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::string::{String, ToString};
+    use std::vec::Vec;
 
     fn table(instruction: Instruction) -> Vec<(String, bool)> {
         compile(instruction, &RobotProfile::default())

@@ -117,9 +117,11 @@ impl Queue {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::firmware::command::{Op, compile};
-    use crate::firmware::profile::RobotProfile;
-    use crate::protocol::Instruction;
+    use crate::command::{Op, compile};
+    use crate::profile::RobotProfile;
+    use crab_protocol::Instruction;
+    use std::string::{String, ToString};
+    use std::vec::Vec;
 
     fn commands(instructions: &[Instruction]) -> Vec<Command> {
         let p = RobotProfile::default();

@@ -42,29 +42,79 @@ impl Table {
     /// Why the table is unusable, if it is: fewer than two points, counts
     /// not strictly increasing, values decreasing, or a negative or
     /// non-finite slope.
-    pub fn problem(&self) -> Option<String> {
+    pub fn problem(&self) -> Option<TableProblem> {
         if self.points.len() < 2 {
-            return Some(format!(
-                "needs at least 2 points, has {}",
-                self.points.len()
-            ));
+            return Some(TableProblem::TooFewPoints {
+                len: self.points.len(),
+            });
         }
         for pair in self.points.windows(2) {
             let ((s0, v0), (s1, v1)) = (pair[0], pair[1]);
             if s1 <= s0 {
-                return Some(format!("counts must increase: {s1} follows {s0}"));
+                return Some(TableProblem::CountsNotIncreasing {
+                    counts: s1,
+                    after: s0,
+                });
             }
             if !v1.is_finite() || v1 < v0 {
-                return Some(format!("values must not decrease: {v1} follows {v0}"));
+                return Some(TableProblem::ValuesDecrease {
+                    value: v1,
+                    after: v0,
+                });
             }
         }
         if !self.beyond.is_finite() || self.beyond < 0.0 {
-            return Some(format!(
-                "`beyond` must be a slope of 0 or more, not {}",
-                self.beyond
-            ));
+            return Some(TableProblem::BadSlope {
+                beyond: self.beyond,
+            });
         }
         None
+    }
+}
+
+/// What makes a [`Table`] unusable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TableProblem {
+    /// Fewer than two points.
+    TooFewPoints {
+        /// How many there are.
+        len: usize,
+    },
+    /// A point whose counts do not exceed the previous point's.
+    CountsNotIncreasing {
+        /// Its counts.
+        counts: u32,
+        /// The previous point's.
+        after: u32,
+    },
+    /// A point whose value is below the previous point's, or not finite.
+    ValuesDecrease {
+        /// Its value.
+        value: f32,
+        /// The previous point's.
+        after: f32,
+    },
+    /// A negative or non-finite slope beyond the last point.
+    BadSlope {
+        /// The slope.
+        beyond: f32,
+    },
+}
+
+impl core::fmt::Display for TableProblem {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            TableProblem::TooFewPoints { len } => write!(f, "needs at least 2 points, has {len}"),
+            TableProblem::CountsNotIncreasing { counts, after } => {
+                write!(f, "counts must increase: {counts} follows {after}")
+            }
+            TableProblem::ValuesDecrease { value, after } => {
+                write!(f, "values must not decrease: {value} follows {after}")
+            }
+            TableProblem::BadSlope { beyond } => {
+                write!(f, "`beyond` must be a slope of 0 or more, not {beyond}")
+            }
+        }
     }
 }
 
@@ -123,14 +173,19 @@ mod tests {
         let mut t = distance();
         assert_eq!(t.problem(), None);
         t.points[3].0 = 60;
-        assert!(t.problem().unwrap().contains("counts must increase"));
+        assert!(
+            std::string::ToString::to_string(&t.problem().unwrap())
+                .contains("counts must increase")
+        );
         let mut t = distance();
         t.points[3].1 = 10.0;
-        assert!(t.problem().unwrap().contains("must not decrease"));
+        assert!(
+            std::string::ToString::to_string(&t.problem().unwrap()).contains("must not decrease")
+        );
         let mut t = distance();
         t.beyond = -1.0;
         assert!(t.problem().is_some());
         t.points.truncate(1);
-        assert!(t.problem().unwrap().contains("at least 2"));
+        assert!(std::string::ToString::to_string(&t.problem().unwrap()).contains("at least 2"));
     }
 }

@@ -62,9 +62,9 @@ impl<const N: usize> LineSplitter<N> {
             if self.buf.is_empty() {
                 return None;
             }
-            return Some(Frame::Line(std::mem::take(&mut self.buf)));
+            return Some(Frame::Line(core::mem::take(&mut self.buf)));
         }
-        if std::mem::replace(&mut self.cr, byte == b'\r') {
+        if core::mem::replace(&mut self.cr, byte == b'\r') {
             self.keep(b'\r');
         }
         if byte != b'\r' {
@@ -86,9 +86,10 @@ impl<const N: usize> LineSplitter<N> {
         }
     }
 
-    /// Feed a chunk of bytes, collecting the frames it completes.
-    pub fn push_all(&mut self, bytes: &[u8]) -> Vec<Frame<N>> {
-        bytes.iter().filter_map(|&b| self.push(b)).collect()
+    /// Feed a chunk of bytes, yielding the frames it completes (lazily: the
+    /// bytes are fed as the iterator is driven).
+    pub fn push_all<'a>(&'a mut self, bytes: &'a [u8]) -> impl Iterator<Item = Frame<N>> + 'a {
+        bytes.iter().filter_map(|&b| self.push(b))
     }
 
     /// Bytes of an unfinished line held so far.
@@ -107,6 +108,18 @@ impl<const N: usize> LineSplitter<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::{vec, vec::Vec};
+
+    /// What a splitter yields for `bytes`, collected.
+    trait All<const N: usize> {
+        fn all(&mut self, bytes: &[u8]) -> Vec<Frame<N>>;
+    }
+
+    impl<const N: usize> All<N> for LineSplitter<N> {
+        fn all(&mut self, bytes: &[u8]) -> Vec<Frame<N>> {
+            self.push_all(bytes).collect()
+        }
+    }
 
     fn line<const N: usize>(s: &str) -> Frame<N> {
         Frame::Line(heapless::Vec::from_slice(s.as_bytes()).unwrap())
@@ -116,28 +129,25 @@ mod tests {
     fn splits_on_lf_and_crlf() {
         let mut s = LineSplitter::<256>::default();
         assert_eq!(
-            s.push_all(b"c$08\r\n1cBg08\nabc"),
+            s.all(b"c$08\r\n1cBg08\nabc"),
             vec![line("c$08"), line("1cBg08")]
         );
         assert_eq!(s.pending(), 3);
-        assert_eq!(s.push_all(b"\r\n"), vec![line("abc")]);
+        assert_eq!(s.all(b"\r\n"), vec![line("abc")]);
     }
 
     #[test]
     fn skips_empty_lines_and_keeps_inner_cr() {
         let mut s = LineSplitter::<256>::default();
-        assert_eq!(
-            s.push_all(b"\n\r\n\r\r\na\rb\n"),
-            vec![line("\r"), line("a\rb")]
-        );
+        assert_eq!(s.all(b"\n\r\n\r\r\na\rb\n"), vec![line("\r"), line("a\rb")]);
     }
 
     #[test]
     fn overflow_is_reported_once_and_the_next_line_survives() {
         let mut s = LineSplitter::<4>::default();
-        assert_eq!(s.push_all(b"abcd\r\n"), vec![line("abcd")]);
+        assert_eq!(s.all(b"abcd\r\n"), vec![line("abcd")]);
         assert_eq!(
-            s.push_all(b"abcdefgh\r\nc$08\r\n"),
+            s.all(b"abcdefgh\r\nc$08\r\n"),
             vec![Frame::Overflow { len: 8 }, line("c$08")]
         );
     }
@@ -155,8 +165,8 @@ mod tests {
     #[test]
     fn reset_drops_a_partial_line() {
         let mut s = LineSplitter::<256>::default();
-        s.push_all(b"1cB");
+        s.all(b"1cB");
         s.reset();
-        assert_eq!(s.push_all(b"g08\n"), vec![line("g08")]);
+        assert_eq!(s.all(b"g08\n"), vec![line("g08")]);
     }
 }

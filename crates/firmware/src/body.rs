@@ -123,9 +123,9 @@ impl KinematicBody {
         let omega = (back - front) / (2.0 * self.params.lever_mm);
         // Integrate at the mid-point heading for accuracy over long steps.
         let mid = self.pose.heading + omega * dt / 2.0;
-        self.pose.x += sideways * dt * mid.sin();
-        self.pose.y -= sideways * dt * mid.cos();
-        self.pose.heading = crate::world::geometry::wrap_angle(self.pose.heading + omega * dt);
+        self.pose.x += sideways * dt * libm::sin(mid);
+        self.pose.y -= sideways * dt * libm::cos(mid);
+        self.pose.heading = crate::geometry::wrap_angle(self.pose.heading + omega * dt);
         self.clock_us += dt_us;
         speed
     }
@@ -167,7 +167,7 @@ impl Hal for KinematicBody {
     }
 
     fn encoders(&self) -> [i32; 4] {
-        self.counts.map(|c| c.trunc() as i32)
+        self.counts.map(|c| libm::trunc(c) as i32)
     }
 
     fn set_wheels(&mut self, powers: [i16; 4]) {

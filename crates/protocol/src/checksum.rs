@@ -4,7 +4,7 @@
 //! values (0-63) of every character at an even index (counting from 0,
 //! target and source included), then the same for the odd indices.
 
-use std::fmt;
+use core::fmt;
 
 use base64::alphabet;
 use base64::engine::{DecodePaddingMode, GeneralPurpose, GeneralPurposeConfig};
@@ -68,7 +68,7 @@ impl Checksum {
     /// The checksum as a two-character string.
     pub fn as_str(&self) -> &str {
         // Both bytes come from the base64 alphabet or were checked to be in it.
-        std::str::from_utf8(&self.0).unwrap_or("??")
+        core::str::from_utf8(&self.0).unwrap_or("??")
     }
 }
 
