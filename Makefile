@@ -8,7 +8,7 @@ CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CRAB := target/release/crab
 
-.PHONY: all deps testdeps pydeps toolchain run test bench clean
+.PHONY: all deps testdeps pydeps toolchain nostd run test bench clean
 
 all: test
 
@@ -55,12 +55,18 @@ run: deps
 	@echo "==> crab sim --plan game --matches 8 --minutes 2"
 	@$(CRAB) sim --plan game --matches 8 --minutes 2
 
-test: deps testdeps toolchain pydeps
-	$(CARGO) fmt --check
-	$(CARGO) clippy --all-targets -- -D warnings
+# The robot-side crates (crates/protocol, crates/firmware) linked into a
+# no_std static library with its own panic handler: it fails to build if
+# anything in them or under them needs std or a heap.
+nostd:
+	$(CARGO) build --release --manifest-path crates/nostd-check/Cargo.toml --target-dir target/nostd
+
+test: deps testdeps toolchain pydeps nostd
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	@mkdir -p target
-	$(CARGO) test --doc 2>&1 | tee target/test-doc.log
-	$(CARGO) test --all-targets 2>&1 | tee target/test-all.log
+	$(CARGO) test --workspace --doc 2>&1 | tee target/test-doc.log
+	$(CARGO) test --workspace --all-targets 2>&1 | tee target/test-all.log
 	@awk '/^test result:/ { p += $$4; f += $$6 } END { printf "tests: %d passed, %d failed\n", p, f }' \
 		target/test-doc.log target/test-all.log
 

@@ -78,8 +78,8 @@ pub struct MatchSetup {
     pub radios: crate::comms::Radios,
     /// The plan, if the robots are to play (no plan: nothing is decided).
     pub plan: Option<crate::plan::plugin::ActivePlan>,
-    /// The camera or other frame source for vision (none: nothing is seen).
-    pub camera: Option<String>,
+    /// Vision on the camera or other frame source (none: nothing is seen).
+    pub camera: Option<crate::vision::plugin::VisionPlugin>,
 }
 
 impl MatchSetup {
@@ -106,9 +106,7 @@ impl MatchSetup {
 /// The plugins of a match, on any app: world model, radios and, given a
 /// plan, the planner.
 pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
-    let vision = setup
-        .camera
-        .map(|source| crate::vision::plugin::VisionPlugin::new(source, &setup.pitch));
+    let vision = setup.camera;
     app.insert_resource(setup.pitch)
         .insert_resource(setup.params)
         .add_plugins((
@@ -130,7 +128,8 @@ pub fn add_match_plugins(app: &mut App, setup: MatchSetup) {
 
 /// A live match: time from the real clock, one tick every `1 / tick_rate`
 /// seconds, operator commands from standard input; `run()` returns when the
-/// operator quits.
+/// operator quits, input ends or a SIGINT or SIGTERM comes, once every robot
+/// has been braked ([`crate::shutdown`]).
 pub fn live_app(setup: MatchSetup) -> App {
     let period = Duration::from_secs_f64(1.0 / setup.params.tick_rate);
     let mut app = App::new();
@@ -140,7 +139,13 @@ pub fn live_app(setup: MatchSetup) -> App {
         ScheduleRunnerPlugin::run_loop(period),
     ));
     add_match_plugins(&mut app, setup);
-    app.add_plugins(crate::world::operator::OperatorPlugin);
+    app.add_plugins((
+        crate::shutdown::ShutdownPlugin {
+            signals: true,
+            ..Default::default()
+        },
+        crate::world::operator::OperatorPlugin,
+    ));
     app
 }
 

@@ -6,15 +6,17 @@
 use thiserror::Error;
 
 /// What is wrong with an asset file.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[derive(Debug, Error)]
 pub enum AssetError {
-    /// The file could not be read.
-    #[error("{path}: {reason}")]
+    /// The file could not be read; the operating system's reason is the
+    /// source.
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
-        path: String,
-        /// The operating system's reason.
-        reason: String,
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
     },
     /// Not valid RON for the asset.
     #[error("{path}:{line}:{column}: {reason}")]
@@ -68,8 +70,8 @@ pub fn parse_ron<T: serde::de::DeserializeOwned>(
 
 /// Read a file's text for parsing.
 pub fn read(path: &std::path::Path) -> Result<String, AssetError> {
-    std::fs::read_to_string(path).map_err(|e| AssetError::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
+    std::fs::read_to_string(path).map_err(|source| AssetError::Io {
+        path: path.to_path_buf(),
+        source,
     })
 }

@@ -65,8 +65,8 @@ pub struct Cli {
     #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
     pub pitch: Option<PitchRef>,
 
-    /// The camera for vision: 0 or /dev/video0, or a video file, an image or a glob of images (looped).
-    #[arg(long, value_name = "SRC")]
+    /// The camera for vision: 0 or /dev/video0, a video file, an image or a glob of images (looped), or none [default: 0].
+    #[arg(long, value_name = "SRC|none")]
     pub camera: Option<String>,
 
     /// World-model parameters (smoothing, timing) [default: the built-in assets/world.ron].
@@ -349,11 +349,35 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
     Ok(plan)
 }
 
+/// The live run's vision: camera 0 when `--camera` is not given, as the
+/// 2016 system did, nothing for `--camera none`; a source that does not
+/// open is an error before the run starts.
+fn open_camera(
+    spec: Option<&str>,
+    pitch: &crate::world::Pitch,
+) -> Result<Option<(String, crate::vision::plugin::VisionPlugin)>> {
+    let spec = match spec {
+        None => "0",
+        Some(s) if s.eq_ignore_ascii_case("none") => return Ok(None),
+        Some(s) => s,
+    };
+    let first = crate::vision::source::open(spec, &pitch.spec.capture, true).map_err(|e| {
+        let hint = if crate::vision::source::is_camera(spec) {
+            "list the cameras with `ls /dev/video*` and give one, e.g. --camera /dev/video1"
+        } else {
+            "give a camera number, a video, an image or a glob of images"
+        };
+        anyhow::anyhow!("--camera {spec}: {e}; {hint}, or --camera none to play without vision")
+    })?;
+    let plugin = crate::vision::plugin::VisionPlugin::opened(first, spec.to_string(), pitch);
+    Ok(Some((spec.to_string(), plugin)))
+}
+
 /// Start the operator console the flags ask for, and say where it is. The
 /// default address in use is a warning (the match goes on without it); an
 /// address given that cannot be bound is an error.
 pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console>> {
-    use crate::console::{ConsoleConfig, DEFAULT_ADDR, plugin::Console};
+    use crate::console::{ConsoleConfig, ConsoleError, DEFAULT_ADDR, plugin::Console};
     if cli.no_console {
         return Ok(None);
     }
@@ -362,7 +386,13 @@ pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console
         Some(a) => a,
         None => DEFAULT_ADDR.parse()?,
     };
-    let mut config = ConsoleConfig::new(addr, cli.console_token.clone())?;
+    let mut config = ConsoleConfig::new(addr, cli.console_token.clone()).map_err(|e| match e {
+        ConsoleError::NeedsToken(_) => {
+            anyhow::anyhow!("--console {e}: give --console-token TOKEN as well")
+        }
+        ConsoleError::BadToken => anyhow::anyhow!("--console-token: {e}"),
+        other => anyhow::Error::from(other).context(format!("--console {addr}")),
+    })?;
     // Colour calibration from the console saves to the pitch in use.
     config.pitch_file = Some(match cli.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
         PitchRef::Builtin(n) => crate::vision::calibrate::pitch_file(*n),
@@ -374,10 +404,13 @@ pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console
             Ok(Some(c))
         }
         Err(e) if !asked => {
-            tracing::warn!("{e}; no console in this run (give --console ADDR for another)");
+            tracing::warn!(
+                "{:#}; no console in this run (give --console ADDR for another)",
+                anyhow::Error::from(e)
+            );
             Ok(None)
         }
-        Err(e) => Err(e.into()),
+        Err(e) => Err(anyhow::Error::from(e).context("--console")),
     }
 }
 
@@ -415,7 +448,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         }
         None => {
             let config = MatchConfig::resolve(&cli)?;
-            let console = start_console(&cli)?;
             let plan = match &config.plan {
                 Some(path) => Some(crate::plan::plugin::ActivePlan::new(
                     load_plan(path)?,
@@ -425,7 +457,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             };
             let pitch = load_pitch(config.pitch.as_ref())?;
             let params = load_world(cli.world.as_deref())?;
+            let camera = open_camera(cli.camera.as_deref(), &pitch)?;
             let radios = open_radios(&config)?;
+            let console = start_console(&cli)?;
             println!("{}", config.summary());
             for (robot, radio) in &radios.0 {
                 let state = if radio.connected() {
@@ -445,9 +479,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                  {}\n{}",
                 params.tick_rate,
                 pitch.spec.name,
-                match &cli.camera {
-                    Some(c) => format!("Vision reads {c}."),
-                    None => "No --camera: nothing is seen, so the planner has nothing to act on."
+                match &camera {
+                    Some((spec, _)) => format!("Vision reads {spec}."),
+                    None => "--camera none: nothing is seen, so the planner has nothing to act on."
                         .to_string(),
                 },
                 crate::world::operator::HELP
@@ -459,7 +493,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 params,
                 radios,
                 plan,
-                camera: cli.camera.clone(),
+                camera: camera.map(|(_, plugin)| plugin),
             };
             let mut app = crate::app::live_app(setup);
             if let Some(c) = console {

@@ -6,10 +6,13 @@
 //! The architecture is in `docs/architecture.md`, the user's guide in `docs/`.
 //! The modules:
 //!
-//! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3);
-//! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4);
+//! - [`protocol`]: packets, checksums, acks and the instruction ABI (spec §3),
+//!   on the no_std `crab-protocol` crate;
+//! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4),
+//!   the no_std `crab-firmware` crate plus profile loading;
 //! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
 //! - [`app`]: the control stages and how the App is built;
+//! - [`shutdown`]: stopping a live run: brake every robot, then exit;
 //! - [`world`]: entities, smoothing, frames and game state;
 //! - [`plan`]: plans as data, their compiler and the planner;
 //! - [`vision`]: the OpenCV pipeline and synthetic frames;
@@ -29,6 +32,7 @@ pub mod firmware;
 pub mod logging;
 pub mod plan;
 pub mod protocol;
+pub mod shutdown;
 pub mod sim;
 pub mod suggest;
 pub mod vision;

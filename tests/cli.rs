@@ -222,7 +222,9 @@ fn help_lists_every_appendix_c_flag() {
 
 #[test]
 fn a_checked_configuration_is_summarised() {
-    let o = crab(&["-c", "b", "-g", "left", "--pitch", "0", "-p", "game"]);
+    let o = crab(&[
+        "-c", "b", "-g", "left", "--pitch", "0", "-p", "game", "--camera", "none",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("blue") && stdout(&o).contains("room 3.D03"));
 }
@@ -284,8 +286,8 @@ fn explain_shows_low_level_commands() {
 #[test]
 fn a_live_run_takes_operator_commands_until_end_of_input() {
     let o = crab_stdin(
-        &["-c", "y", "-g", "right", "--pitch", "1"],
-        b"kickoff them\nswitch\npenalty us\nkickof us\nplay\n",
+        &["-c", "y", "-g", "right", "--pitch", "1", "--camera", "none"],
+        b"kickoff them\nswitch\nstop\nswitch\npenalty us\nkickof us\nplay\n",
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let (out, err) = (stdout(&o), stderr(&o));
@@ -294,9 +296,16 @@ fn a_live_run_takes_operator_commands_until_end_of_input() {
         "{out}"
     );
     assert!(out.contains("did you mean kickoff"), "{out}");
+    // The console's guard: ends are changed only while stopped.
+    assert!(
+        out.contains("switch: not while the game is in their kickoff: stop first"),
+        "{out}"
+    );
+    assert_eq!(err.matches("sides switched").count(), 1, "{err}");
     for line in [
         "game state: Stopped -> Kickoff(Them)",
-        "game state: Kickoff(Them) -> Penalty(Us)",
+        "game state: Kickoff(Them) -> Stopped",
+        "game state: Stopped -> Penalty(Us)",
         "game state: Penalty(Us) -> Normal",
         "sides switched: our goal is now on the Left",
         "operator input ended",

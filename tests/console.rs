@@ -240,6 +240,7 @@ fn with_a_token_every_request_must_carry_it() {
 fn crab(args: &[&str], stdin: &str) -> std::process::Output {
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
         .args(args)
+        .args(["--camera", "none"])
         .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())

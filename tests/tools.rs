@@ -312,7 +312,7 @@ fn crab_opens_one_stick_per_robot() {
     let (_m1, s1) = serialport::TTYPort::pair().unwrap();
     let (_m2, s2) = serialport::TTYPort::pair().unwrap();
     let (p1, p2) = (s1.name().unwrap(), s2.name().unwrap());
-    let o = crab(&["-1", &p1, "-2", &p2]);
+    let o = crab(&["-1", &p1, "-2", &p2, "--camera", "none"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
@@ -323,7 +323,7 @@ fn crab_opens_one_stick_per_robot() {
         out.contains("attacker radio:     open, speaking to target 2"),
         "{out}"
     );
-    let o = crab(&["-2", &p2]);
+    let o = crab(&["-2", &p2, "--camera", "none"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
         !out.contains("defender radio") && out.contains("attacker radio"),

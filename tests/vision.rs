@@ -25,8 +25,7 @@ fn data(file: &str) -> PathBuf {
 
 fn background(file: &str) -> Mat {
     let path = data(file);
-    let m = opencv::imgcodecs::imread(&path.to_string_lossy(), opencv::imgcodecs::IMREAD_COLOR)
-        .unwrap();
+    let m = opencv::imgcodecs::imread(&path, opencv::imgcodecs::IMREAD_COLOR).unwrap();
     assert!(!m.empty(), "{} did not load", path.display());
     m
 }

@@ -77,7 +77,7 @@ fn app() -> (bevy_app::App, Sender<Receiver<Mat>>, Sender<Mat>) {
     app.add_plugins(VisionPlugin::with_opener(
         Box::new(move || match opened.try_recv() {
             Ok(frames) => Ok(Box::new(Scripted(frames)) as Box<dyn FrameSource>),
-            Err(_) => Err(VisionError::Source("camera 0 does not open".into())),
+            Err(_) => Err(VisionError::CameraClosed("0".into())),
         }),
         Duration::from_millis(1),
     ));
@@ -177,7 +177,16 @@ fn a_camera_that_stops_is_reported_once_retried_and_our_robot_brakes() {
     until("reopen attempts", || s.opens() >= 20);
     assert_eq!(s.outages(), 1, "reported once, not per attempt");
     assert!(!s.delivering());
-    let last_seen = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
+    // Staleness counts from the last frame's capture, which is when the
+    // thread read it, before the pipeline ran (slow in a debug build).
+    let last_seen = {
+        let mut q = app.world_mut().query::<(&Robot, &Tracking)>();
+        q.iter(app.world())
+            .find(|(r, _)| r.team == TeamColor::Blue && r.plate == PlateColor::Green)
+            .and_then(|(_, t)| t.track.last_seen())
+            .unwrap()
+    };
+    let step = 0.04; // the app's tick
     for _ in 0..60 {
         app.update();
     }
@@ -187,7 +196,11 @@ fn a_camera_that_stops_is_reported_once_retried_and_our_robot_brakes() {
         last_seen + 0.3,
     );
     assert!(!brakes.is_empty(), "our robot brakes while unseen");
-    assert!(brakes[0] - last_seen >= 0.3 - 1e-9 && brakes[0] - last_seen < 0.4);
+    let after = brakes[0] - last_seen;
+    assert!(
+        (0.3 - 1e-9..0.3 + step + 1e-9).contains(&after),
+        "the first brake {after} s after the last capture, within a tick of 0.3 s"
+    );
 
     // The camera comes back: seen again, and the next outage is reported.
     let (camera, frames) = crossbeam_channel::unbounded();

@@ -363,6 +363,7 @@ fn the_schedule_has_no_order_ambiguities() {
             our_goal: Side::Right,
         },
         CommsPlugin,
+        tractor_crab::shutdown::ShutdownPlugin::default(),
     ));
     strict(&mut app);
     app.update();

@@ -60,8 +60,8 @@ pub fn parse_robot(text: &str) -> Result<Address, String> {
 pub fn open_radio(device: &Path, robot: Address, config: LinkConfig) -> Result<Radio> {
     let line = SerialLine::open(device).map_err(|e| {
         let why = match e {
-            crate::comms::CommsError::Open { reason, .. } => reason,
-            other => other.to_string(),
+            crate::comms::CommsError::Open { source, .. } => source.to_string(),
+            other => format!("{:#}", anyhow::Error::from(other)),
         };
         anyhow::anyhow!(
             "cannot open the {}'s RF stick {} ({why}); find its path with `ls /dev/ttyACM*`",

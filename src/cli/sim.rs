@@ -184,7 +184,23 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     let tty = std::io::stdout().is_terminal();
     let started = Instant::now();
     let mut shown = -1.0f64;
+    // Ctrl-C or SIGTERM ends the match at the next tick, with its table.
+    let stop = crate::shutdown::StopSwitch::default();
+    if let Err(e) = stop.on_signals() {
+        tracing::warn!("Ctrl-C will not end the match cleanly: {e}");
+    }
     while !m.over() {
+        if let Some(reason) = stop.requested() {
+            if tty {
+                println!();
+            }
+            println!(
+                "{:>6.1} s  {}: the match ends here",
+                m.now(),
+                reason.describe()
+            );
+            break;
+        }
         for call in m.tick() {
             let text = match call {
                 Call::Goal { scorer, .. } => format!("GOAL for {scorer:?}"),

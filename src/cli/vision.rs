@@ -54,7 +54,15 @@ pub fn run(args: &VisionArgs) -> Result<ExitCode> {
         PitchRef::Builtin(n) => Pitch::built_in(*n)?,
         PitchRef::File(p) => Pitch::load(p)?,
     };
-    let mut src = source::open(&args.source, &pitch.spec.capture, args.frames.is_some())?;
+    let mut src =
+        source::open(&args.source, &pitch.spec.capture, args.frames.is_some()).map_err(|e| {
+            let hint = if source::is_camera(&args.source) {
+                "; list the cameras with `ls /dev/video*`"
+            } else {
+                ""
+            };
+            anyhow::anyhow!("--source {}: {e}{hint}", args.source)
+        })?;
     let mut pipeline = Pipeline::new(&pitch)?;
     let mut last = None;
     let mut i = 0;

@@ -91,15 +91,25 @@ impl Endpoint for ChannelEndpoint {
 }
 
 /// Errors of the radio link.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[derive(Debug, Error)]
 pub enum CommsError {
     /// A serial device that cannot be opened.
-    #[error("cannot open {path}: {reason}")]
+    #[error("cannot open {}", path.display())]
     Open {
         /// The device.
-        path: String,
+        path: std::path::PathBuf,
         /// Why.
-        reason: String,
+        #[source]
+        source: serialport::Error,
+    },
+    /// The reader or writer thread of a serial device could not start.
+    #[error("cannot start the threads of {}", path.display())]
+    Thread {
+        /// The device.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
     },
     /// A send with no instructions.
     #[error("no instructions to send")]

@@ -16,6 +16,7 @@ use super::radio::{Radio, RadioEvent};
 use super::stats;
 use crate::app::ControlSystems;
 use crate::protocol::{Address, Checksum, Instruction};
+use crate::shutdown::Shutdown;
 
 /// A request to send instructions to one of our robots.
 #[derive(Debug, Clone, PartialEq, Eq, Message)]
@@ -79,14 +80,47 @@ pub fn ingest_radios(time: Res<Time>, mut radios: ResMut<Radios>, mut stats: Res
     }
 }
 
-/// Hand new instructions to the links, then let resends out.
+/// Hand new instructions to the links, then let resends out. While the run
+/// stops ([`Shutdown`]), every robot gets the stop's BRAKE once and nothing
+/// else, and the shutdown learns whether the links have delivered it.
 pub fn transmit_instructions(
     time: Res<Time>,
     mut requests: MessageReader<SendInstructions>,
     mut sent: MessageWriter<InstructionsSent>,
     mut radios: ResMut<Radios>,
+    shutdown: Option<ResMut<Shutdown>>,
 ) {
     let now = time.elapsed();
+    if let Some(mut shutdown) = shutdown.filter(|s| s.stopping()) {
+        requests.clear();
+        if !shutdown.braked {
+            let brake = vec![shutdown.brake];
+            for (&robot, radio) in radios.0.iter_mut() {
+                match radio.send(&brake, now) {
+                    Ok(checksum) => {
+                        sent.write(InstructionsSent {
+                            robot,
+                            checksum,
+                            instructions: brake.clone(),
+                        });
+                    }
+                    Err(e) => {
+                        tracing::error!("robot {robot} ({}): BRAKE not sent: {e}", robot.name())
+                    }
+                }
+            }
+            shutdown.braked = true;
+        }
+        for radio in radios.0.values_mut() {
+            radio.transmit(now);
+        }
+        // A robot whose RF stick is gone cannot be waited for.
+        shutdown.delivered = radios
+            .0
+            .values()
+            .all(|r| r.link().pending().is_none() || !r.connected());
+        return;
+    }
     // Only the newest request per robot matters: it would supersede the rest.
     let mut newest: BTreeMap<Address, &SendInstructions> = BTreeMap::new();
     for request in requests.read() {

@@ -147,9 +147,9 @@ impl SerialLine<Raw> {
 impl<F: Framing> SerialLine<F> {
     /// Open `path` now (an error if it cannot be opened) and start the threads.
     pub fn open_framed(path: &Path) -> Result<SerialLine<F>, CommsError> {
-        let port = open_port(path).map_err(|e| CommsError::Open {
-            path: path.display().to_string(),
-            reason: e.to_string(),
+        let port = open_port(path).map_err(|source| CommsError::Open {
+            path: path.to_path_buf(),
+            source,
         })?;
         SerialLine::start(port, path, true)
     }
@@ -165,17 +165,17 @@ impl<F: Framing> SerialLine<F> {
         reopen: bool,
     ) -> Result<SerialLine<F>, CommsError> {
         let _ = port.set_timeout(READ_TIMEOUT);
-        let writer_port = port.try_clone().map_err(|e| CommsError::Open {
-            path: path.display().to_string(),
-            reason: e.to_string(),
+        let writer_port = port.try_clone().map_err(|source| CommsError::Open {
+            path: path.to_path_buf(),
+            source,
         })?;
         let shared: Shared = Arc::new(Mutex::new(Some(writer_port)));
         let (out_tx, out_rx) = crossbeam_channel::unbounded::<Vec<u8>>();
         let (in_tx, in_rx) = crossbeam_channel::unbounded::<F::Item>();
         let stop = Arc::new(AtomicBool::new(false));
-        let spawn_error = |e: std::io::Error| CommsError::Open {
-            path: path.display().to_string(),
-            reason: e.to_string(),
+        let spawn_error = |source: std::io::Error| CommsError::Thread {
+            path: path.to_path_buf(),
+            source,
         };
         let reader = {
             let (shared, in_tx, stop, owned) = (

@@ -1,11 +1,11 @@
 //! What the console may ask for, and when: the game-state buttons are
-//! enabled only where they make sense, as the SSL game controller guards
-//! its commands.
+//! enabled only where the world's guard ([`crate::world::control`]) allows
+//! them, the same guard the operator's terminal commands go through.
 
 use serde::Deserialize;
 
+use crate::world::GameState;
 use crate::world::operator::{OperatorCommand, parse};
-use crate::world::{GameState, Team};
 
 /// A request's body: `{"command": "kickoff us"}`, in the operator's words.
 #[derive(Debug, Clone, Deserialize)]
@@ -15,14 +15,7 @@ pub struct Request {
     pub command: String,
 }
 
-/// What the console can change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Control {
-    /// Set the game state.
-    Set(GameState),
-    /// Change ends.
-    Switch,
-}
+pub use crate::world::control::{Control, name};
 
 /// Why a request was refused, with its HTTP status.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -61,36 +54,13 @@ pub fn read(command: &str) -> Result<Control, Refusal> {
     }
 }
 
-/// Whether `control` makes sense in `state`: a restart is set up from
-/// Stopped, play starts from Stopped or a restart, ends are changed while
-/// stopped, and Stop is always allowed.
+/// Whether `control` makes sense in `state`: the world's one guard
+/// ([`crate::world::control::allowed`]), refused with 409.
 pub fn allowed(state: GameState, control: Control) -> Result<(), Refusal> {
-    let ok = match control {
-        Control::Set(GameState::Stopped) => true,
-        Control::Set(GameState::Normal) => state != GameState::Normal,
-        Control::Set(GameState::Kickoff(_) | GameState::Penalty(_)) => state == GameState::Stopped,
-        Control::Switch => state == GameState::Stopped,
-    };
-    if ok {
-        Ok(())
-    } else {
-        Err(Refusal {
-            status: 409,
-            reason: format!("not while the game is {}: stop first", name(state)),
-        })
-    }
-}
-
-/// A state as the page shows it.
-pub fn name(state: GameState) -> &'static str {
-    match state {
-        GameState::Stopped => "stopped",
-        GameState::Normal => "in normal play",
-        GameState::Kickoff(Team::Us) => "in our kickoff",
-        GameState::Kickoff(Team::Them) => "in their kickoff",
-        GameState::Penalty(Team::Us) => "in our penalty",
-        GameState::Penalty(Team::Them) => "in their penalty",
-    }
+    crate::world::control::allowed(state, control).map_err(|e| Refusal {
+        status: 409,
+        reason: e.to_string(),
+    })
 }
 
 /// Which buttons are enabled in `state`, in [`BUTTONS`] order.
@@ -101,6 +71,7 @@ pub fn enabled(state: GameState) -> [bool; 7] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::Team;
 
     #[test]
     fn commands_are_the_operators_words() {

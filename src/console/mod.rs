@@ -38,21 +38,19 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:7878";
 #[derive(Debug, Error)]
 pub enum ConsoleError {
     /// A non-loopback address without a token.
-    #[error(
-        "--console {0} is reachable from other machines: give --console-token TOKEN, \
-         or bind 127.0.0.1"
-    )]
+    #[error("{0} is reachable from other machines: it needs a token, or bind 127.0.0.1")]
     NeedsToken(SocketAddr),
     /// A token that cannot be typed into a URL or header.
-    #[error("--console-token: use 8 to 128 letters, digits, `-` or `_`")]
+    #[error("a console token is 8 to 128 letters, digits, `-` or `_`")]
     BadToken,
     /// The address cannot be bound.
-    #[error("the console cannot listen on {addr}: {reason}")]
+    #[error("the console cannot listen on {addr}")]
     Bind {
         /// The address.
         addr: SocketAddr,
         /// Why.
-        reason: String,
+        #[source]
+        source: std::io::Error,
     },
 }
 
@@ -87,7 +85,11 @@ mod tests {
         assert!(ConsoleConfig::new(a("127.0.0.1:7878"), None).is_ok());
         assert!(ConsoleConfig::new(a("[::1]:7878"), None).is_ok());
         let e = ConsoleConfig::new(a("0.0.0.0:7878"), None).unwrap_err();
-        assert!(e.to_string().contains("--console-token"), "{e}");
+        assert!(matches!(e, ConsoleError::NeedsToken(_)), "{e}");
+        assert!(
+            !e.to_string().contains("--"),
+            "no flags in a library error: {e}"
+        );
         assert!(ConsoleConfig::new(a("0.0.0.0:7878"), Some("s3cret-token".into())).is_ok());
         assert!(ConsoleConfig::new(a("127.0.0.1:1"), Some("short".into())).is_err());
         assert!(ConsoleConfig::new(a("127.0.0.1:1"), Some("has space in".into())).is_err());

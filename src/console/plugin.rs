@@ -40,9 +40,9 @@ pub struct Console {
 impl Console {
     /// Bind the address and start the server.
     pub fn start(config: &ConsoleConfig) -> Result<Console, ConsoleError> {
-        let bind = |e: std::io::Error| ConsoleError::Bind {
+        let bind = |source: std::io::Error| ConsoleError::Bind {
             addr: config.addr,
-            reason: e.to_string(),
+            source,
         };
         let listener = std::net::TcpListener::bind(config.addr).map_err(bind)?;
         let latest = Arc::new(RwLock::new((

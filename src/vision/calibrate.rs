@@ -67,10 +67,7 @@ pub fn camera(images: &[PathBuf], inner: Size, square: f64) -> Result<Intrinsics
     for path in images {
         let img = opencv::imgcodecs::imread(path, opencv::imgcodecs::IMREAD_COLOR)?;
         if img.empty() {
-            return Err(VisionError::Source(format!(
-                "{}: not an image OpenCV can read",
-                path.display()
-            )));
+            return Err(VisionError::NotAnImage(path.to_path_buf()));
         }
         size.get_or_insert(img.size()?);
         match board_corners(&img, inner)? {
@@ -83,10 +80,7 @@ pub fn camera(images: &[PathBuf], inner: Size, square: f64) -> Result<Intrinsics
         }
     }
     let Some(size) = size.filter(|_| used.len() >= 3) else {
-        return Err(VisionError::Source(format!(
-            "the board was found in {} image(s); calibration needs at least 3",
-            used.len()
-        )));
+        return Err(VisionError::TooFewBoards { found: used.len() });
     };
     let mut k = Mat::default();
     let mut d = Mat::default();
@@ -215,19 +209,25 @@ pub fn rewrite_colour(text: &str, colour: &str, range: HsvRange) -> Option<Strin
 
 /// Write a rewritten pitch file, once it is checked to be a pitch.
 pub fn write_pitch(path: &Path, text: &str) -> Result<(), VisionError> {
-    crate::world::Pitch::parse(text, &path.display().to_string())
-        .map_err(|e| VisionError::PitchFile(e.to_string()))?;
-    std::fs::write(path, text)
-        .map_err(|e| VisionError::PitchFile(format!("writing {}: {e}", path.display())))
+    crate::world::Pitch::parse(text, &path.display().to_string()).map_err(VisionError::Rewrite)?;
+    std::fs::write(path, text).map_err(|source| VisionError::PitchIo {
+        path: path.to_path_buf(),
+        writing: true,
+        source,
+    })
 }
 
 /// Write colour ranges into the pitch file at `path`, keeping the rest of it.
 pub fn save_colours(path: &Path, ranges: &[(&str, HsvRange)]) -> Result<(), VisionError> {
-    let mut text = std::fs::read_to_string(path)
-        .map_err(|e| VisionError::PitchFile(format!("{}: {e}", path.display())))?;
+    let mut text = std::fs::read_to_string(path).map_err(|source| VisionError::PitchIo {
+        path: path.to_path_buf(),
+        writing: false,
+        source,
+    })?;
     for &(colour, range) in ranges {
-        text = rewrite_colour(&text, colour, range).ok_or_else(|| {
-            VisionError::PitchFile(format!("{}: no `{colour}` range to update", path.display()))
+        text = rewrite_colour(&text, colour, range).ok_or_else(|| VisionError::NoRange {
+            path: path.to_path_buf(),
+            colour: colour.to_string(),
         })?;
     }
     write_pitch(path, &text)

@@ -6,6 +6,10 @@
 //! delivering (or does not open) is reported once and reopened every
 //! second until it delivers again; meanwhile the world model's stale
 //! handling takes over (our robots brake).
+//!
+//! The thread is joined when the app's resources drop ([`VisionThread`]),
+//! after the last tick and before `main` returns: a thread still inside
+//! OpenCV while the process tears OpenCV down crashes it.
 
 use std::sync::Arc;
 use std::sync::Mutex;
@@ -87,6 +91,42 @@ impl VisionInput {
     }
 }
 
+/// How long dropping the app waits for the vision thread to finish its frame.
+const JOIN_LIMIT: Duration = Duration::from_secs(3);
+
+/// The vision thread itself: asked to stop and joined when dropped.
+#[derive(Resource)]
+pub struct VisionThread {
+    stop: Arc<AtomicBool>,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+impl VisionThread {
+    /// Ask the thread to stop and wait for it, at most `limit`; whether it
+    /// ended in time.
+    pub fn stop(&mut self, limit: Duration) -> bool {
+        self.stop.store(true, Ordering::Release);
+        let Some(handle) = self.handle.take() else {
+            return true;
+        };
+        let deadline = Instant::now() + limit;
+        while !handle.is_finished() {
+            if Instant::now() >= deadline {
+                tracing::warn!("the vision thread did not stop within {limit:?}");
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        handle.join().is_ok()
+    }
+}
+
+impl Drop for VisionThread {
+    fn drop(&mut self) {
+        self.stop(JOIN_LIMIT);
+    }
+}
+
 /// Opens a frame source; called again after each outage.
 pub type Opener = Box<dyn FnMut() -> Result<Box<dyn FrameSource>, VisionError> + Send>;
 
@@ -103,6 +143,21 @@ impl VisionPlugin {
         let capture = pitch.spec.capture.clone();
         VisionPlugin::with_opener(
             Box::new(move || source::open(&spec, &capture, true)),
+            Duration::from_secs(1),
+        )
+    }
+
+    /// Vision on `first`, a source already opened from `spec` (so that a
+    /// source that does not open is an error before the run starts);
+    /// after an outage, `spec` is reopened every second.
+    pub fn opened(first: Box<dyn FrameSource>, spec: String, pitch: &Pitch) -> VisionPlugin {
+        let capture = pitch.spec.capture.clone();
+        let mut first = Some(first);
+        VisionPlugin::with_opener(
+            Box::new(move || match first.take() {
+                Some(source) => Ok(source),
+                None => source::open(&spec, &capture, true),
+            }),
             Duration::from_secs(1),
         )
     }
@@ -131,11 +186,14 @@ impl Plugin for VisionPlugin {
         let status = Arc::new(VisionStatus::default());
         let latest: LatestFrame = Arc::default();
         let (shared, retry, last) = (status.clone(), self.retry, latest.clone());
-        std::thread::Builder::new()
+        let stop = Arc::new(AtomicBool::new(false));
+        let stopping = stop.clone();
+        let handle = std::thread::Builder::new()
             .name("vision".into())
-            .spawn(move || run(opener, &pitch, &tx, &shared, &last, retry))
-            .map(drop)
-            .unwrap_or_else(|e| tracing::error!("the vision thread did not start: {e}"));
+            .spawn(move || run(opener, &pitch, &tx, &shared, &last, retry, &stopping))
+            .map_err(|e| tracing::error!("the vision thread did not start: {e}"))
+            .ok();
+        app.insert_resource(VisionThread { stop, handle });
         app.insert_resource(VisionInput {
             rx,
             latest,
@@ -147,7 +205,8 @@ impl Plugin for VisionPlugin {
 }
 
 /// The vision thread: open, read and process until the source stops, then
-/// report once and reopen every `retry`; ends when the app is gone.
+/// report once and reopen every `retry`; ends when asked to `stop` or when
+/// the app is gone.
 fn run(
     mut open: Opener,
     pitch: &Pitch,
@@ -155,7 +214,9 @@ fn run(
     status: &Arc<VisionStatus>,
     latest: &LatestFrame,
     retry: Duration,
+    stop: &AtomicBool,
 ) {
+    let stopped = || stop.load(Ordering::Acquire);
     let mut pipeline = match Pipeline::new(pitch) {
         Ok(p) => p,
         Err(e) => return tracing::error!("vision: {e}"),
@@ -169,11 +230,17 @@ fn run(
         }
     };
     loop {
+        if stopped() {
+            return;
+        }
         status.opens.fetch_add(1, Ordering::AcqRel);
         status.delivering.store(false, Ordering::Release);
         match open() {
             Ok(mut src) => {
                 loop {
+                    if stopped() {
+                        return;
+                    }
                     let frame = match src.next_frame() {
                         Ok(Some(f)) => f,
                         Ok(None) | Err(_) => break,
@@ -210,7 +277,14 @@ fn run(
         if Arc::strong_count(status) == 1 {
             return;
         }
-        std::thread::sleep(retry);
+        // Wait for the retry in short naps, so that a stop is not held up.
+        let until = Instant::now() + retry;
+        while Instant::now() < until {
+            if stopped() {
+                return;
+            }
+            std::thread::sleep(retry.min(Duration::from_millis(20)));
+        }
     }
 }
 

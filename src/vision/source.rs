@@ -37,10 +37,7 @@ impl FrameSource for Images {
         self.next += 1;
         let m = opencv::imgcodecs::imread(path, opencv::imgcodecs::IMREAD_COLOR)?;
         if m.empty() {
-            return Err(VisionError::Source(format!(
-                "{}: not an image OpenCV can read",
-                path.display()
-            )));
+            return Err(VisionError::NotAnImage(path.clone()));
         }
         Ok(Some(m))
     }
@@ -120,8 +117,10 @@ pub fn expand(glob: &str) -> Result<Vec<PathBuf>, VisionError> {
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let entries = std::fs::read_dir(dir)
-        .map_err(|e| VisionError::Source(format!("{}: {e}", dir.display())))?;
+    let entries = std::fs::read_dir(dir).map_err(|source| VisionError::Dir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     let mut out: Vec<PathBuf> = entries
         .filter_map(Result::ok)
         .map(|e| e.path())
@@ -135,6 +134,17 @@ pub fn expand(glob: &str) -> Result<Vec<PathBuf>, VisionError> {
     Ok(out)
 }
 
+/// Whether `spec` names a camera (a number or `/dev/videoN`), not a file.
+pub fn is_camera(spec: &str) -> bool {
+    camera_index(spec).is_some()
+}
+
+fn camera_index(spec: &str) -> Option<i32> {
+    spec.parse::<i32>()
+        .ok()
+        .or_else(|| spec.strip_prefix("/dev/video").and_then(|n| n.parse().ok()))
+}
+
 /// Open a source: a camera number or `/dev/videoN`, a video file, an
 /// image file, or a glob of images. `looped` restarts files at their end.
 pub fn open(
@@ -142,16 +152,10 @@ pub fn open(
     capture: &Capture,
     looped: bool,
 ) -> Result<Box<dyn FrameSource>, VisionError> {
-    let camera = spec
-        .parse::<i32>()
-        .ok()
-        .or_else(|| spec.strip_prefix("/dev/video").and_then(|n| n.parse().ok()));
-    if let Some(index) = camera {
+    if let Some(index) = camera_index(spec) {
         let mut cap = VideoCapture::new(index, videoio::CAP_V4L2)?;
         if !cap.is_opened()? {
-            return Err(VisionError::Source(format!(
-                "camera {spec} does not open; list cameras with `ls /dev/video*`"
-            )));
+            return Err(VisionError::CameraClosed(spec.to_string()));
         }
         cap.set(videoio::CAP_PROP_FRAME_WIDTH, f64::from(capture.width))?;
         cap.set(videoio::CAP_PROP_FRAME_HEIGHT, f64::from(capture.height))?;
@@ -174,7 +178,7 @@ pub fn open(
     if spec.contains(['*', '?']) {
         let paths = expand(spec)?;
         if paths.is_empty() {
-            return Err(VisionError::Source(format!("{spec}: no files match")));
+            return Err(VisionError::NoMatch(spec.to_string()));
         }
         return Ok(Box::new(Images {
             paths,
@@ -184,9 +188,7 @@ pub fn open(
     }
     let path = PathBuf::from(spec);
     if !path.is_file() {
-        return Err(VisionError::Source(format!(
-            "{spec}: no such file, and not a camera number"
-        )));
+        return Err(VisionError::NoSuchSource(spec.to_string()));
     }
     let ext = path
         .extension()
@@ -204,9 +206,7 @@ pub fn open(
     }
     let cap = VideoCapture::from_file(spec, videoio::CAP_ANY)?;
     if !cap.is_opened()? {
-        return Err(VisionError::Source(format!(
-            "{spec}: not a video OpenCV can read"
-        )));
+        return Err(VisionError::NotAVideo(path));
     }
     Ok(Box::new(Video {
         capture: cap,

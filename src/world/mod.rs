@@ -8,6 +8,7 @@
 //! - [`operator`]: the terminal commands of a live run;
 //! - [`systems`]: the thin systems and the [`WorldPlugin`].
 
+pub mod control;
 pub mod filter;
 pub mod frames;
 pub mod game_state;

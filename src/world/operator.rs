@@ -3,17 +3,22 @@
 //! As the original's console: `stop`, `play`, `kickoff us|them`,
 //! `penalty us|them`, `switch`, `log debug|info|warning|error` (a
 //! comma-separated list, as `-l`), `help`; Ctrl-D (end of input) or `quit`
-//! ends the run. A thread reads the lines; the `Ingest` stage turns them into
-//! messages, so a command takes effect on the next tick.
+//! ends the run (through [`crate::shutdown`], which brakes the robots
+//! first). A thread reads the lines; the `Ingest` stage turns them into
+//! messages, so a command takes effect on the next tick. Game-state changes
+//! go through the same guard as the console's buttons
+//! ([`super::control::allowed`]): `switch` during play is refused.
 
-use bevy_app::{App, AppExit, Plugin, PreUpdate};
+use bevy_app::{App, Plugin, PreUpdate};
 use bevy_ecs::prelude::*;
 use crossbeam_channel::{Receiver, TryRecvError};
 use tracing::Level;
 
+use super::control::{Control, allowed};
 use super::frames::SwitchSides;
 use super::game_state::{GameState, SetGameState, Team};
 use crate::app::ControlSystems;
+use crate::shutdown::{StopReason, StopSwitch};
 
 /// What a line asks for.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -128,26 +133,41 @@ impl Plugin for OperatorPlugin {
     }
 }
 
-/// Turn the operator's lines into messages (and log changes, and the exit).
+/// Turn the operator's lines into messages (and log changes, and the stop).
 pub fn apply_operator_commands(
     input: Res<OperatorInput>,
+    state: Res<GameState>,
+    stop: Res<StopSwitch>,
     mut states: MessageWriter<SetGameState>,
     mut switches: MessageWriter<SwitchSides>,
-    mut exit: MessageWriter<AppExit>,
 ) {
+    // Commands read in one tick are checked against the state they lead to.
+    let mut now = *state;
     loop {
         let line = match input.0.try_recv() {
             Ok(Some(line)) => line,
             Ok(None) | Err(TryRecvError::Disconnected) => {
-                tracing::info!("operator input ended; stopping");
-                exit.write(AppExit::Success);
+                stop.request(StopReason::InputEnded);
                 return;
             }
             Err(TryRecvError::Empty) => return,
         };
-        match parse(&line) {
-            Ok(Some(OperatorCommand::Set(state))) => {
-                states.write(SetGameState(state));
+        let command = parse(&line);
+        let control = match &command {
+            Ok(Some(OperatorCommand::Set(s))) => Some(Control::Set(*s)),
+            Ok(Some(OperatorCommand::Switch)) => Some(Control::Switch),
+            _ => None,
+        };
+        if let Some(c) = control
+            && let Err(refused) = allowed(now, c)
+        {
+            println!("{}: {refused}", line.trim());
+            continue;
+        }
+        match command {
+            Ok(Some(OperatorCommand::Set(s))) => {
+                now = s;
+                states.write(SetGameState(s));
             }
             Ok(Some(OperatorCommand::Switch)) => {
                 switches.write(SwitchSides);
@@ -161,9 +181,7 @@ pub fn apply_operator_commands(
                 println!("showing log levels {}", names.join(", "));
             }
             Ok(Some(OperatorCommand::Help)) => println!("{HELP}"),
-            Ok(Some(OperatorCommand::Quit)) => {
-                exit.write(AppExit::Success);
-            }
+            Ok(Some(OperatorCommand::Quit)) => stop.request(StopReason::Quit),
             Ok(None) => {}
             Err(why) => println!("{why}"),
         }

@@ -1,0 +1,276 @@
+//! Stopping a live run: headless, every robot gets one BRAKE and the app
+//! exits once both acknowledged it (or after the grace period); as a
+//! process, quit, Ctrl-D, SIGINT and SIGTERM at random moments of a run with
+//! vision on an image all exit 0, and a pty robot receives the BRAKE.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use bevy_app::App;
+use tractor_crab::app::headless_app;
+use tractor_crab::comms::{
+    ChannelEndpoint, CommsPlugin, Link, LinkConfig, Radio, Radios, SendInstructions,
+};
+use tractor_crab::firmware::{Firmware, RobotProfile};
+use tractor_crab::protocol::{Address, Instruction};
+use tractor_crab::shutdown::{Shutdown, ShutdownPlugin, StopReason, StopSwitch};
+
+/// A simulated robot on the far end of a channel.
+struct Robot {
+    end: ChannelEndpoint,
+    fw: Firmware,
+    ran: Vec<Vec<u8>>,
+}
+
+impl Robot {
+    fn serve(&mut self, now_ms: u32, answer: bool) {
+        while let Some(line) = self.end.recv_raw() {
+            self.fw.receive(&line, now_ms);
+        }
+        while let Some(out) = self.fw.next_output() {
+            if answer {
+                self.end.send_raw(out.to_vec());
+            }
+        }
+        while let Some(e) = self.fw.next_event() {
+            if let Some(bytes) = e.ran() {
+                self.ran.push(bytes.to_vec());
+            }
+        }
+    }
+}
+
+fn app_with_two_robots() -> (App, Vec<Robot>, StopSwitch) {
+    let mut app = headless_app(Duration::from_millis(33));
+    let switch = StopSwitch::default();
+    app.add_plugins((
+        CommsPlugin,
+        ShutdownPlugin {
+            signals: false,
+            switch: switch.clone(),
+        },
+    ));
+    let mut radios = Radios::default();
+    let mut robots = Vec::new();
+    for (i, id) in [Address::Defender, Address::Attacker]
+        .into_iter()
+        .enumerate()
+    {
+        let (pc, end) = ChannelEndpoint::pair();
+        radios.0.insert(
+            id,
+            Radio::new(Link::new(id, LinkConfig::default(), i as u64), Box::new(pc)),
+        );
+        robots.push(Robot {
+            end,
+            fw: Firmware::new(id, RobotProfile::default()),
+            ran: Vec::new(),
+        });
+    }
+    app.insert_resource(radios);
+    app.update();
+    (app, robots, switch)
+}
+
+const BRAKE_1000: [u8; 3] = [0x01, 0xe8, 0x03];
+
+#[test]
+fn every_robot_is_braked_once_and_the_app_exits_when_both_acknowledged() {
+    let (mut app, mut robots, switch) = app_with_two_robots();
+    switch.request(StopReason::Terminate);
+    // The planner goes on asking; nothing but the stop's BRAKE goes out.
+    app.world_mut().write_message(SendInstructions {
+        robot: Address::Defender,
+        instructions: vec![Instruction::Strait(300)],
+    });
+    app.update();
+    assert!(app.should_exit().is_none(), "it waits for the acks");
+    for (i, r) in robots.iter_mut().enumerate() {
+        r.serve(40 + i as u32, true);
+    }
+    app.world_mut().write_message(SendInstructions {
+        robot: Address::Attacker,
+        instructions: vec![Instruction::Kick(100)],
+    });
+    app.update();
+    assert!(app.should_exit().is_some_and(|e| e.is_success()));
+    for r in &mut robots {
+        r.serve(80, true);
+        assert_eq!(r.ran, vec![BRAKE_1000.to_vec()], "{:?}", r.fw.id());
+    }
+    let s = app.world().resource::<Shutdown>();
+    assert!(s.braked && s.delivered);
+    assert_eq!(s.since.map(|(_, r)| r), Some(StopReason::Terminate));
+}
+
+#[test]
+fn a_robot_that_never_answers_is_given_up_after_the_grace_period() {
+    let (mut app, mut robots, switch) = app_with_two_robots();
+    switch.request(StopReason::Quit);
+    let mut ticks = 0;
+    while app.should_exit().is_none() {
+        app.update();
+        robots[0].serve(ticks * 33, true);
+        robots[1].serve(ticks * 33, false);
+        ticks += 1;
+        assert!(ticks < 100, "it never exited");
+    }
+    // One second of 33 ms ticks, give or take the tick it began on.
+    assert!((30..=32).contains(&ticks), "{ticks}");
+    assert_eq!(robots[0].ran, vec![BRAKE_1000.to_vec()]);
+    assert_eq!(robots[1].ran.first(), Some(&BRAKE_1000.to_vec()));
+    assert!(
+        robots[1].ran.iter().all(|r| r == &BRAKE_1000.to_vec()),
+        "resends of the BRAKE only (the robot runs a repeat once)"
+    );
+}
+
+/// A line of `child`'s output containing `what`, within 60 s.
+fn wait_for(lines: &std::sync::mpsc::Receiver<String>, what: &str) -> String {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(line) if line.contains(what) => return line,
+            Ok(_) => {}
+            Err(_) => panic!("no line with {what:?} within 60 s"),
+        }
+    }
+}
+
+/// The lines `read` produces, on a channel.
+fn lines(read: impl Read + Send + 'static) -> std::sync::mpsc::Receiver<String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(read).lines() {
+            let Ok(line) = line else { return };
+            if tx.send(line).is_err() {
+                return;
+            }
+        }
+    });
+    rx
+}
+
+fn signal(child: &Child, name: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{name}");
+}
+
+/// How a run is ended.
+#[derive(Debug, Clone, Copy)]
+enum End {
+    Quit,
+    EndOfInput,
+    Int,
+    Term,
+}
+
+fn end(child: &mut Child, stdin: Option<ChildStdin>, how: End) {
+    let mut stdin = stdin;
+    match how {
+        End::Quit => {
+            let _ = stdin.as_mut().unwrap().write_all(b"quit\n");
+        }
+        End::EndOfInput => drop(stdin.take()),
+        End::Int => signal(child, "INT"),
+        End::Term => signal(child, "TERM"),
+    }
+    // Keep standard input open until the process is gone, so that only
+    // `how` ends it.
+    let _ = child.wait();
+    drop(stdin);
+}
+
+#[test]
+fn twenty_live_runs_with_vision_end_cleanly_at_random_moments() {
+    let image = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/backgrounds/pitch0-room-3D03.png"
+    );
+    let mut rng = fastrand::Rng::with_seed(13);
+    let ends = [End::Quit, End::EndOfInput, End::Int, End::Term];
+    for run in 0..20 {
+        let how = ends[run % ends.len()];
+        let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+            .args([
+                "--plan",
+                "game",
+                "--camera",
+                image,
+                "--no-console",
+                "-l",
+                "info,warning,error",
+            ])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take();
+        let out = lines(child.stdout.take().unwrap());
+        let mut err_pipe = child.stderr.take().unwrap();
+        wait_for(&out, "control loop at");
+        // The random moment: anywhere in the first 400 ms of the loop,
+        // while the vision thread reads and processes the image.
+        std::thread::sleep(Duration::from_millis(rng.u64(0..400)));
+        end(&mut child, stdin, how);
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        err_pipe.read_to_string(&mut err).unwrap();
+        assert_eq!(
+            status.code(),
+            Some(0),
+            "run {run} ({how:?}): {status:?}\n{err}"
+        );
+        assert!(
+            err.contains("braking the robots and stopping"),
+            "run {run} ({how:?}): {err}"
+        );
+    }
+}
+
+#[test]
+fn sigterm_brakes_a_pty_robot_before_the_run_ends() {
+    let mut robot = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["robot", "--pty", "--id", "1", "-l", "info"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut path = String::new();
+    BufReader::new(robot.stdout.take().unwrap())
+        .read_line(&mut path)
+        .unwrap();
+    let robot_log = lines(robot.stderr.take().unwrap());
+    // No plan: nothing but the stop sends anything.
+    let mut crab = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["-1", path.trim(), "--camera", "none", "--no-console"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdin = crab.stdin.take();
+    let out = lines(crab.stdout.take().unwrap());
+    let crab_log = lines(crab.stderr.take().unwrap());
+    wait_for(&out, "control loop at");
+    signal(&crab, "TERM");
+    let status = crab.wait().unwrap();
+    drop(stdin);
+    let ran = wait_for(&robot_log, "run packet");
+    let _ = robot.kill();
+    let _ = robot.wait();
+    assert_eq!(status.code(), Some(0));
+    assert!(ran.ends_with("from c: BRAKE 1000"), "{ran}");
+    wait_for(
+        &crab_log,
+        "terminated (SIGTERM); braking the robots and stopping",
+    );
+    wait_for(&crab_log, "every robot acknowledged the BRAKE");
+}
