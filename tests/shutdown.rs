@@ -164,22 +164,22 @@ fn signal(child: &Child, name: &str) {
 
 /// How a run is ended.
 #[derive(Debug, Clone, Copy)]
-enum End {
+enum Ending {
     Quit,
-    EndOfInput,
+    CtrlD,
     Int,
     Term,
 }
 
-fn end(child: &mut Child, stdin: Option<ChildStdin>, how: End) {
+fn end(child: &mut Child, stdin: Option<ChildStdin>, how: Ending) {
     let mut stdin = stdin;
     match how {
-        End::Quit => {
+        Ending::Quit => {
             let _ = stdin.as_mut().unwrap().write_all(b"quit\n");
         }
-        End::EndOfInput => drop(stdin.take()),
-        End::Int => signal(child, "INT"),
-        End::Term => signal(child, "TERM"),
+        Ending::CtrlD => drop(stdin.take()),
+        Ending::Int => signal(child, "INT"),
+        Ending::Term => signal(child, "TERM"),
     }
     // Keep standard input open until the process is gone, so that only
     // `how` ends it.
@@ -194,7 +194,7 @@ fn twenty_live_runs_with_vision_end_cleanly_at_random_moments() {
         "/tests/data/backgrounds/pitch0-room-3D03.png"
     );
     let mut rng = fastrand::Rng::with_seed(13);
-    let ends = [End::Quit, End::EndOfInput, End::Int, End::Term];
+    let ends = [Ending::Quit, Ending::CtrlD, Ending::Int, Ending::Term];
     for run in 0..20 {
         let how = ends[run % ends.len()];
         let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
