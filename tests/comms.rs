@@ -14,49 +14,14 @@ use tractor_crab::comms::{
 use tractor_crab::firmware::{Firmware, RobotProfile};
 use tractor_crab::protocol::{Address, Instruction, Packet};
 
-/// A simulated robot on the far end of a channel.
-struct Robot {
-    end: ChannelEndpoint,
-    fw: Firmware,
-}
-
-impl Robot {
-    fn serve(&mut self, now_ms: u32) {
-        while let Some(line) = self.end.recv_raw() {
-            self.fw.receive(&line, now_ms);
-        }
-        while let Some(out) = self.fw.next_output() {
-            self.end.send_raw(out.to_vec());
-        }
-    }
-
-    fn runs(&mut self) -> Vec<Vec<u8>> {
-        std::iter::from_fn(|| self.fw.next_event())
-            .filter_map(|e| e.ran().map(<[u8]>::to_vec))
-            .collect()
-    }
-}
+mod common;
+use common::ChannelRobot as Robot;
 
 #[test]
 fn the_plugin_routes_each_robots_instructions_to_its_own_radio() {
     let mut app = headless_app(Duration::from_millis(10));
     app.add_plugins(CommsPlugin);
-    let mut robots = Vec::new();
-    let mut radios = Radios::default();
-    for (i, id) in [Address::Defender, Address::Attacker]
-        .into_iter()
-        .enumerate()
-    {
-        let (pc, end) = ChannelEndpoint::pair();
-        radios.0.insert(
-            id,
-            Radio::new(Link::new(id, LinkConfig::default(), i as u64), Box::new(pc)),
-        );
-        robots.push(Robot {
-            end,
-            fw: Firmware::new(id, RobotProfile::default()),
-        });
-    }
+    let (radios, mut robots) = common::radios(&[Address::Defender, Address::Attacker]);
     app.insert_resource(radios);
     app.update();
     app.world_mut().write_message(SendInstructions {
@@ -74,7 +39,7 @@ fn the_plugin_routes_each_robots_instructions_to_its_own_radio() {
     });
     app.update();
     for (i, r) in robots.iter_mut().enumerate() {
-        r.serve(20 + i as u32);
+        r.serve(20 + i as u32, true);
     }
     robots[0]
         .end
@@ -122,7 +87,7 @@ fn only_the_newest_request_of_a_tick_is_sent() {
         end,
         fw: Firmware::new(Address::Defender, RobotProfile::default()),
     };
-    robot.serve(0);
+    robot.serve(0, true);
     assert_eq!(robot.runs(), vec![vec![0x00, 0x03, 0x00]]);
 }
 

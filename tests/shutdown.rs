@@ -9,37 +9,12 @@ use std::time::{Duration, Instant};
 
 use bevy_app::App;
 use tractor_crab::app::headless_app;
-use tractor_crab::comms::{
-    ChannelEndpoint, CommsPlugin, Link, LinkConfig, Radio, Radios, SendInstructions,
-};
-use tractor_crab::firmware::{Firmware, RobotProfile};
+use tractor_crab::comms::{CommsPlugin, SendInstructions};
 use tractor_crab::protocol::{Address, Instruction};
 use tractor_crab::shutdown::{Shutdown, ShutdownPlugin, StopReason, StopSwitch};
 
-/// A simulated robot on the far end of a channel.
-struct Robot {
-    end: ChannelEndpoint,
-    fw: Firmware,
-    ran: Vec<Vec<u8>>,
-}
-
-impl Robot {
-    fn serve(&mut self, now_ms: u32, answer: bool) {
-        while let Some(line) = self.end.recv_raw() {
-            self.fw.receive(&line, now_ms);
-        }
-        while let Some(out) = self.fw.next_output() {
-            if answer {
-                self.end.send_raw(out.to_vec());
-            }
-        }
-        while let Some(e) = self.fw.next_event() {
-            if let Some(bytes) = e.ran() {
-                self.ran.push(bytes.to_vec());
-            }
-        }
-    }
-}
+mod common;
+use common::ChannelRobot as Robot;
 
 fn app_with_two_robots() -> (App, Vec<Robot>, StopSwitch) {
     let mut app = headless_app(Duration::from_millis(33));
@@ -51,23 +26,7 @@ fn app_with_two_robots() -> (App, Vec<Robot>, StopSwitch) {
             switch: switch.clone(),
         },
     ));
-    let mut radios = Radios::default();
-    let mut robots = Vec::new();
-    for (i, id) in [Address::Defender, Address::Attacker]
-        .into_iter()
-        .enumerate()
-    {
-        let (pc, end) = ChannelEndpoint::pair();
-        radios.0.insert(
-            id,
-            Radio::new(Link::new(id, LinkConfig::default(), i as u64), Box::new(pc)),
-        );
-        robots.push(Robot {
-            end,
-            fw: Firmware::new(id, RobotProfile::default()),
-            ran: Vec::new(),
-        });
-    }
+    let (radios, robots) = common::radios(&[Address::Defender, Address::Attacker]);
     app.insert_resource(radios);
     app.update();
     (app, robots, switch)
@@ -97,7 +56,7 @@ fn every_robot_is_braked_once_and_the_app_exits_when_both_acknowledged() {
     assert!(app.should_exit().is_some_and(|e| e.is_success()));
     for r in &mut robots {
         r.serve(80, true);
-        assert_eq!(r.ran, vec![BRAKE_1000.to_vec()], "{:?}", r.fw.id());
+        assert_eq!(r.runs(), vec![BRAKE_1000.to_vec()], "{:?}", r.fw.id());
     }
     let s = app.world().resource::<Shutdown>();
     assert!(s.braked && s.delivered);
@@ -109,21 +68,23 @@ fn a_robot_that_never_answers_is_given_up_after_the_grace_period() {
     let (mut app, mut robots, switch) = app_with_two_robots();
     switch.request(StopReason::Quit);
     let mut ticks = 0;
+    let mut ran = [Vec::new(), Vec::new()];
     while app.should_exit().is_none() {
         app.update();
         robots[0].serve(ticks * 33, true);
         robots[1].serve(ticks * 33, false);
+        for (r, ran) in robots.iter_mut().zip(&mut ran) {
+            ran.extend(r.runs());
+        }
         ticks += 1;
         assert!(ticks < 100, "it never exited");
     }
     // One second of 33 ms ticks, give or take the tick it began on.
     assert!((30..=32).contains(&ticks), "{ticks}");
-    assert_eq!(robots[0].ran, vec![BRAKE_1000.to_vec()]);
-    assert_eq!(robots[1].ran.first(), Some(&BRAKE_1000.to_vec()));
-    assert!(
-        robots[1].ran.iter().all(|r| r == &BRAKE_1000.to_vec()),
-        "resends of the BRAKE only (the robot runs a repeat once)"
-    );
+    assert_eq!(ran[0], vec![BRAKE_1000.to_vec()]);
+    // It heard the resends of the BRAKE, ran it once, and nothing else.
+    assert_eq!(ran[1], vec![BRAKE_1000.to_vec()]);
+    assert!(robots[1].fw.stats().repeats > 0, "the link resent it");
 }
 
 /// A line of `child`'s output containing `what`, within 60 s.

@@ -16,7 +16,7 @@
 //! ```
 //! use tractor_crab::protocol::{abi, decode, text, Address, Message, Packet};
 //!
-//! let instructions = text::parse("GRABBER_OPEN; STRAIT -200")?;
+//! let instructions = text::parse("GRABBER_OPEN; STRAIT -200").expect("valid text");
 //! let packet = Packet::new(Address::Defender, Address::Computer, abi::encode(&instructions));
 //! let line = packet.encode();
 //! assert_eq!(line, "1cBgI4/wD0");

@@ -10,6 +10,27 @@ use serde::{Deserialize, Serialize};
 /// The most points a table holds (fixed capacity: no heap on the robot).
 pub const MAX_POINTS: usize = 16;
 
+/// The 2016 firmware's distance table: encoder sum to mm (then 0.68 mm a
+/// count; docs/reference-2016.md).
+pub const DISTANCE_2016: [(u32, f32); 11] = [
+    (17, 0.0),
+    (50, 45.0),
+    (75, 77.0),
+    (100, 100.0),
+    (150, 140.0),
+    (200, 172.0),
+    (250, 210.0),
+    (300, 240.0),
+    (400, 305.0),
+    (500, 355.0),
+    (750, 530.0),
+];
+
+/// The 2016 firmware's rotation table: encoder sum to arc-minutes (then 18
+/// a count).
+pub const ROTATION_2016: [(u32, f32); 4] =
+    [(30, 0.0), (120, 2700.0), (450, 10800.0), (700, 16200.0)];
+
 /// A measured table: `(counts, value)` points and the slope beyond them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table {
@@ -122,23 +143,9 @@ impl core::fmt::Display for TableProblem {
 mod tests {
     use super::*;
 
-    /// The 2016 firmware's distance table (s -> mm; docs/reference-2016.md).
     fn distance() -> Table {
-        let points = [
-            (17, 0.0),
-            (50, 45.0),
-            (75, 77.0),
-            (100, 100.0),
-            (150, 140.0),
-            (200, 172.0),
-            (250, 210.0),
-            (300, 240.0),
-            (400, 305.0),
-            (500, 355.0),
-            (750, 530.0),
-        ];
         Table {
-            points: heapless::Vec::from_slice(&points).unwrap(),
+            points: heapless::Vec::from_slice(&DISTANCE_2016).unwrap(),
             beyond: 0.68,
         }
     }

@@ -10,7 +10,7 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::odometry::{Table, TableProblem};
+use crate::odometry::{DISTANCE_2016, ROTATION_2016, Table, TableProblem};
 
 /// Durations (ms) and limits of the low-level sequences ABI instructions compile to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -136,26 +136,8 @@ impl Default for RobotProfile {
         }
         RobotProfile {
             name: heapless::String::try_from("Tractor Crab").unwrap_or_default(),
-            distance: table(
-                &[
-                    (17, 0.0),
-                    (50, 45.0),
-                    (75, 77.0),
-                    (100, 100.0),
-                    (150, 140.0),
-                    (200, 172.0),
-                    (250, 210.0),
-                    (300, 240.0),
-                    (400, 305.0),
-                    (500, 355.0),
-                    (750, 530.0),
-                ],
-                0.68,
-            ),
-            rotation: table(
-                &[(30, 0.0), (120, 2700.0), (450, 10800.0), (700, 16200.0)],
-                18.0,
-            ),
+            distance: table(&DISTANCE_2016, 0.68),
+            rotation: table(&ROTATION_2016, 18.0),
             sequences: Sequences {
                 kick_force: 100,
                 kick_open_part: 300,

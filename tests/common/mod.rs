@@ -1,0 +1,54 @@
+//! Helpers shared by integration tests: simulated robots on in-process channels.
+
+use tractor_crab::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
+use tractor_crab::firmware::{Firmware, RobotProfile};
+use tractor_crab::protocol::Address;
+
+/// A robot's firmware on the far end of a channel.
+pub struct ChannelRobot {
+    /// The robot's end of the channel.
+    pub end: ChannelEndpoint,
+    /// Its firmware.
+    pub fw: Firmware,
+}
+
+impl ChannelRobot {
+    /// Take in what the PC sent, then send back what the firmware says
+    /// (acks and messages), unless `answer` is false (a robot whose replies
+    /// are all lost).
+    pub fn serve(&mut self, now_ms: u32, answer: bool) {
+        while let Some(line) = self.end.recv_raw() {
+            self.fw.receive(&line, now_ms);
+        }
+        while let Some(out) = self.fw.next_output() {
+            if answer {
+                self.end.send_raw(out.to_vec());
+            }
+        }
+    }
+
+    /// The payloads the firmware ran since the last call.
+    pub fn runs(&mut self) -> Vec<Vec<u8>> {
+        std::iter::from_fn(|| self.fw.next_event())
+            .filter_map(|e| e.ran().map(<[u8]>::to_vec))
+            .collect()
+    }
+}
+
+/// A radio for each of `robots`, each on its own channel to a robot of its own.
+pub fn radios(robots: &[Address]) -> (Radios, Vec<ChannelRobot>) {
+    let mut radios = Radios::default();
+    let mut far = Vec::new();
+    for (i, &id) in robots.iter().enumerate() {
+        let (pc, end) = ChannelEndpoint::pair();
+        radios.0.insert(
+            id,
+            Radio::new(Link::new(id, LinkConfig::default(), i as u64), Box::new(pc)),
+        );
+        far.push(ChannelRobot {
+            end,
+            fw: Firmware::new(id, RobotProfile::default()),
+        });
+    }
+    (radios, far)
+}
