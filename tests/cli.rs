@@ -316,3 +316,75 @@ fn a_live_run_takes_operator_commands_until_end_of_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("Cargo.toml:1:"), "{}", stderr(&o));
 }
+
+/// The subcommands `crab --help` lists, from the command line's definition.
+fn subcommands() -> Vec<String> {
+    use clap::CommandFactory;
+    tractor_crab::cli::Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect()
+}
+
+fn read(path: &str) -> String {
+    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path))
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+#[test]
+fn the_readmes_command_table_is_crabs_subcommands() {
+    let readme = read("README.md");
+    let table = readme
+        .split("## Commands")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("README.md has a Commands section");
+    // `crab x` in the first column of each row, bar `crab` and `crab --sim`.
+    let mut listed: Vec<String> = table
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `crab "))
+        .filter_map(|l| l.split('`').next())
+        .filter(|c| !c.starts_with('-'))
+        .map(str::to_string)
+        .collect();
+    listed.sort();
+    let mut actual = subcommands();
+    actual.sort();
+    assert_eq!(
+        listed, actual,
+        "README.md's command table against crab --help"
+    );
+    // And `crab --help` itself lists them.
+    let help = stdout(&crab(&["--help"]));
+    for c in &actual {
+        assert!(
+            help.contains(&format!("  {c} ")),
+            "{c} missing from crab --help"
+        );
+    }
+}
+
+#[test]
+fn docs_cli_names_every_subcommand_and_long_flag() {
+    use clap::CommandFactory;
+    let doc = read("docs/cli.md");
+    fn walk(cmd: &clap::Command, path: &str, doc: &str) {
+        for arg in cmd.get_arguments() {
+            if let Some(long) = arg.get_long() {
+                assert!(
+                    doc.contains(&format!("--{long}")),
+                    "docs/cli.md does not name --{long} of `{path}`"
+                );
+            }
+        }
+        for sub in cmd.get_subcommands() {
+            let name = format!("{path} {}", sub.get_name());
+            assert!(
+                doc.contains(&format!("`{name}`")),
+                "docs/cli.md does not name `{name}`"
+            );
+            walk(sub, &name, doc);
+        }
+    }
+    walk(&tractor_crab::cli::Cli::command(), "crab", &doc);
+}

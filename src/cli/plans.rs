@@ -77,7 +77,7 @@ pub struct ExplainArgs {
     /// The plan: a path, or a bare name such as `game`.
     #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
     pub plan: PlanRef,
-    /// The scene file (see the README's scene format).
+    /// The scene file (see docs/plans.md for the scene format).
     #[arg(long, value_name = "SCENE")]
     pub scene: PathBuf,
     /// Print a JSON array, one object per robot.
