@@ -367,7 +367,7 @@ fn open_camera(
         } else {
             "give a camera number, a video, an image or a glob of images"
         };
-        anyhow::anyhow!("--camera {spec}: {e}; {hint}, or --camera none to play without vision")
+        anyhow::anyhow!("--camera: {e}; {hint}, or --camera none to play without vision")
     })?;
     let plugin = crate::vision::plugin::VisionPlugin::opened(first, spec.to_string(), pitch);
     Ok(Some((spec.to_string(), plugin)))
@@ -388,7 +388,7 @@ pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console
     };
     let mut config = ConsoleConfig::new(addr, cli.console_token.clone()).map_err(|e| match e {
         ConsoleError::NeedsToken(_) => {
-            anyhow::anyhow!("--console {e}: give --console-token TOKEN as well")
+            anyhow::anyhow!("--console {e}: give --console-token TOKEN, or bind 127.0.0.1")
         }
         ConsoleError::BadToken => anyhow::anyhow!("--console-token: {e}"),
         other => anyhow::Error::from(other).context(format!("--console {addr}")),

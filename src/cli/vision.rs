@@ -61,7 +61,7 @@ pub fn run(args: &VisionArgs) -> Result<ExitCode> {
             } else {
                 ""
             };
-            anyhow::anyhow!("--source {}: {e}{hint}", args.source)
+            anyhow::anyhow!("--source: {e}{hint}")
         })?;
     let mut pipeline = Pipeline::new(&pitch)?;
     let mut last = None;

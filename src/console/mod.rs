@@ -38,7 +38,7 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:7878";
 #[derive(Debug, Error)]
 pub enum ConsoleError {
     /// A non-loopback address without a token.
-    #[error("{0} is reachable from other machines: it needs a token, or bind 127.0.0.1")]
+    #[error("{0} is reachable from other machines and needs a token")]
     NeedsToken(SocketAddr),
     /// A token that cannot be typed into a URL or header.
     #[error("a console token is 8 to 128 letters, digits, `-` or `_`")]
