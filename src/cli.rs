@@ -474,7 +474,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
             let color = config.color.unwrap_or(TeamColor::Blue);
             let goal = config.goal.unwrap_or(Side::Left);
-            println!(
+            // Printed once the app is built: the console then has its camera.
+            let banner = format!(
                 "\ncontrol loop at {} ticks a second on {}; we are {color:?}, defending the {goal:?} goal.\n\
                  {}\n{}",
                 params.tick_rate,
@@ -499,6 +500,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(c) = console {
                 app.add_plugins(crate::console::plugin::ConsolePlugin::new(c));
             }
+            println!("{banner}");
             let exit = app.run();
             Ok(if exit.is_success() {
                 ExitCode::SUCCESS

@@ -175,15 +175,17 @@ fn twenty_live_runs_with_vision_end_cleanly_at_random_moments() {
             .unwrap();
         let stdin = child.stdin.take();
         let out = lines(child.stdout.take().unwrap());
-        let mut err_pipe = child.stderr.take().unwrap();
+        let errs = lines(child.stderr.take().unwrap());
         wait_for(&out, "control loop at");
         // The random moment: anywhere in the first 400 ms of the loop,
         // while the vision thread reads and processes the image.
         std::thread::sleep(Duration::from_millis(rng.u64(0..400)));
         end(&mut child, stdin, how);
         let status = child.wait().unwrap();
-        let mut err = String::new();
-        err_pipe.read_to_string(&mut err).unwrap();
+        // The reader thread has the rest once the pipe closes.
+        let err: String = std::iter::from_fn(|| errs.recv_timeout(Duration::from_secs(10)).ok())
+            .collect::<Vec<_>>()
+            .join("\n");
         assert_eq!(
             status.code(),
             Some(0),
@@ -234,4 +236,74 @@ fn sigterm_brakes_a_pty_robot_before_the_run_ends() {
         "terminated (SIGTERM); braking the robots and stopping",
     );
     wait_for(&crab_log, "every robot acknowledged the BRAKE");
+}
+
+#[test]
+fn quitting_while_the_console_streams_the_camera_exits_cleanly() {
+    // The console's JPEG threads must not be inside OpenCV when the process
+    // tears it down: without the gate, about one run in four crashed.
+    let image = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/backgrounds/pitch0-room-3D03.png"
+    );
+    for run in 0..10 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+            .args([
+                "--plan",
+                "game",
+                "--camera",
+                image,
+                "--console",
+                "127.0.0.1:0",
+            ])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take();
+        let out = lines(child.stdout.take().unwrap());
+        // Read as it comes: a full pipe would stall the run's logging.
+        let errs = lines(child.stderr.take().unwrap());
+        let url = wait_for(&out, "operator console: http://");
+        let addr = url
+            .trim_start_matches("operator console: http://")
+            .trim_end_matches('/')
+            .to_string();
+        wait_for(&out, "control loop at");
+        // Two viewers: the annotated frame and a mask, each until a JPEG
+        // part has come, so that their threads are busy encoding.
+        let viewers: Vec<std::net::TcpStream> = ["/camera.mjpg", "/camera.mjpg?mask=red"]
+            .iter()
+            .map(|path| {
+                let mut s = std::net::TcpStream::connect(&addr).unwrap();
+                s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+                write!(s, "GET {path} HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+                let mut seen = Vec::new();
+                let mut buf = [0u8; 4096];
+                while !seen.windows(10).any(|w| w == b"image/jpeg") {
+                    let n = s.read(&mut buf).unwrap_or_else(|e| {
+                        panic!(
+                            "run {run}: {addr}{path}: {e} after {:?}",
+                            String::from_utf8_lossy(&seen)
+                        )
+                    });
+                    assert!(n > 0, "the stream ended before a frame");
+                    seen.extend_from_slice(&buf[..n]);
+                }
+                s
+            })
+            .collect();
+        end(&mut child, stdin, Ending::Quit);
+        let status = child.wait().unwrap();
+        drop(viewers);
+        let err: Vec<String> =
+            std::iter::from_fn(|| errs.recv_timeout(Duration::from_secs(10)).ok()).collect();
+        assert_eq!(
+            status.code(),
+            Some(0),
+            "run {run}: {status:?}\n{}",
+            err.join("\n")
+        );
+    }
 }

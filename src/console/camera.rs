@@ -22,6 +22,31 @@ use crate::world::pitch::{HsvRange, HsvRanges};
 /// Frame pixels clicked per colour, in [`COLOURS`] order.
 pub type Samples = [Vec<(i32, i32)>; 5];
 
+/// Lets the console's threads into OpenCV until the run ends: closing it
+/// waits for the work in progress and turns away the rest, so that no
+/// thread is inside OpenCV while the process tears it down (which crashed
+/// the process on exit).
+#[derive(Clone, Default)]
+pub struct OpenCvGate(Arc<RwLock<bool>>);
+
+impl OpenCvGate {
+    /// Run `work` unless the gate is closed.
+    pub fn run<T>(&self, work: impl FnOnce() -> T) -> Option<T> {
+        let closed = self.0.read().unwrap_or_else(|p| p.into_inner());
+        (!*closed).then(work)
+    }
+
+    /// Wait for the work in progress, then turn away all that comes.
+    pub fn close(&self) {
+        *self.0.write().unwrap_or_else(|p| p.into_inner()) = true;
+    }
+
+    /// Whether it is closed.
+    pub fn is_closed(&self) -> bool {
+        *self.0.read().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
 /// Where the console finds frames, the ranges its masks show, and the
 /// colour calibration going on.
 #[derive(Clone)]
@@ -34,6 +59,8 @@ pub struct CameraFeed {
     pub samples: Arc<Mutex<Samples>>,
     /// Where a calibration is saved.
     pub pitch_file: Option<PathBuf>,
+    /// Closed when the run ends.
+    pub gate: OpenCvGate,
 }
 
 impl CameraFeed {
@@ -44,6 +71,7 @@ impl CameraFeed {
             hsv: Arc::new(RwLock::new(hsv)),
             samples: Arc::default(),
             pitch_file,
+            gate: OpenCvGate::default(),
         }
     }
 
@@ -57,6 +85,12 @@ impl CameraFeed {
     /// Add a sample of `colour` at a frame pixel; the colour's new range.
     pub fn sample(&self, colour: &str, x: i32, y: i32) -> Result<HsvRange, Refused> {
         let k = index(colour)?;
+        self.gate
+            .run(|| self.sample_now(k, colour, x, y))
+            .unwrap_or_else(|| Err(Refused(503, "the run is ending".into())))
+    }
+
+    fn sample_now(&self, k: usize, colour: &str, x: i32, y: i32) -> Result<HsvRange, Refused> {
         let frame = self
             .latest
             .lock()
@@ -157,6 +191,10 @@ pub fn mask_of(query: Option<&str>) -> Result<Option<&'static str>, String> {
 
 /// The latest frame as a JPEG: annotated, or one colour's mask.
 pub fn jpeg(feed: &CameraFeed, mask: Option<&str>) -> Result<Option<Vec<u8>>, VisionError> {
+    feed.gate.run(|| jpeg_now(feed, mask)).unwrap_or(Ok(None))
+}
+
+fn jpeg_now(feed: &CameraFeed, mask: Option<&str>) -> Result<Option<Vec<u8>>, VisionError> {
     // A copy of its own, so the vision thread is not held up.
     let Some((mut frame, seen)) = feed.latest.lock().ok().and_then(|l| l.clone()) else {
         return Ok(None);
@@ -205,7 +243,7 @@ pub fn stream(
                     Ok(None) => {}
                     Err(e) => tracing::warn!("console camera: {e}"),
                 }
-                if tx.is_closed() {
+                if tx.is_closed() || feed.gate.is_closed() {
                     return;
                 }
                 std::thread::sleep(Duration::from_millis(1000 / FPS));

@@ -76,6 +76,18 @@ impl Console {
     }
 }
 
+impl Drop for Console {
+    /// The run is ending: keep the console's threads out of OpenCV from now
+    /// on (the process tears it down next).
+    fn drop(&mut self) {
+        if let Ok(camera) = self.camera.read()
+            && let Some(feed) = camera.as_ref()
+        {
+            feed.gate.close();
+        }
+    }
+}
+
 /// Where the newest frame is on its way to the radio: when it was
 /// captured (on the `Time` clock) and the wall-clock marks of its tick.
 #[derive(Resource, Default)]
