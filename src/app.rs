@@ -1,68 +1,15 @@
-//! Builds the App: the control stages in their one fixed order, and the schedule.
+//! Builds the apps of a match from the feature plugins: live, or headless for tests and the simulator.
 //!
-//! One tick runs `PreUpdate: Ingest`, then `Update: Smooth, Assess, Decide,
-//! Act`, then `PostUpdate: Transmit, Report` (docs/architecture.md). Feature plugins add
-//! systems only into these sets; they are chained here and nowhere else.
-//! Logic reads bevy `Time`: live runs advance it from the real clock, tests
-//! and the simulator by fixed steps ([`headless_app`]).
+//! The stages themselves are [`crate::schedule`]'s; this module only puts
+//! the plugins together ([`add_match_plugins`], [`live_app`]), so no plugin
+//! imports it.
 
 use std::time::Duration;
 
-use bevy_app::{App, Plugin, PostUpdate, PreUpdate, ScheduleRunnerPlugin, Update};
-use bevy_ecs::schedule::{IntoScheduleConfigs, SystemSet};
-use bevy_time::{TimePlugin, TimeUpdateStrategy};
+use bevy_app::{App, ScheduleRunnerPlugin};
+use bevy_time::TimePlugin;
 
-/// The stages of one control tick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, SystemSet)]
-pub enum ControlSystems {
-    /// Drain channels (radio, vision) into components and messages.
-    Ingest,
-    /// Detections into smoothed poses.
-    Smooth,
-    /// Derived facts of the world.
-    Assess,
-    /// Goal and action choice.
-    Decide,
-    /// Actions into ABI instructions.
-    Act,
-    /// Instructions onto the radio links.
-    Transmit,
-    /// What the tick did, to those watching (the console).
-    Report,
-}
-
-/// Orders the control stages.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct StagesPlugin;
-
-impl Plugin for StagesPlugin {
-    fn build(&self, app: &mut App) {
-        app.configure_sets(PreUpdate, ControlSystems::Ingest)
-            .configure_sets(
-                Update,
-                (
-                    ControlSystems::Smooth,
-                    ControlSystems::Assess,
-                    ControlSystems::Decide,
-                    ControlSystems::Act,
-                )
-                    .chain(),
-            )
-            .configure_sets(
-                PostUpdate,
-                (ControlSystems::Transmit, ControlSystems::Report).chain(),
-            );
-    }
-}
-
-/// An app with time and the stages, whose `Time` moves on by `step` on
-/// every `update()`: for tests and the simulator.
-pub fn headless_app(step: Duration) -> App {
-    let mut app = App::new();
-    app.add_plugins((TimePlugin, StagesPlugin))
-        .insert_resource(TimeUpdateStrategy::ManualDuration(step));
-    app
-}
+pub use crate::schedule::{ControlSystems, StagesPlugin, headless_app};
 
 /// Everything a live match needs besides the stages.
 pub struct MatchSetup {
@@ -147,50 +94,4 @@ pub fn live_app(setup: MatchSetup) -> App {
         crate::world::operator::OperatorPlugin,
     ));
     app
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use bevy_ecs::prelude::*;
-    use bevy_time::Time;
-
-    #[derive(Resource, Default)]
-    struct Order(Vec<&'static str>);
-
-    fn mark(name: &'static str) -> impl FnMut(ResMut<Order>) {
-        move |mut order: ResMut<Order>| order.0.push(name)
-    }
-
-    #[test]
-    fn stages_run_in_their_order() {
-        let mut app = headless_app(Duration::from_millis(10));
-        app.init_resource::<Order>();
-        // Added in scrambled order on purpose.
-        app.add_systems(
-            PostUpdate,
-            mark("transmit").in_set(ControlSystems::Transmit),
-        )
-        .add_systems(Update, mark("act").in_set(ControlSystems::Act))
-        .add_systems(Update, mark("smooth").in_set(ControlSystems::Smooth))
-        .add_systems(Update, mark("decide").in_set(ControlSystems::Decide))
-        .add_systems(PreUpdate, mark("ingest").in_set(ControlSystems::Ingest))
-        .add_systems(Update, mark("assess").in_set(ControlSystems::Assess));
-        app.update();
-        assert_eq!(
-            app.world().resource::<Order>().0,
-            ["ingest", "smooth", "assess", "decide", "act", "transmit"]
-        );
-    }
-
-    #[test]
-    fn time_moves_by_the_step() {
-        let mut app = headless_app(Duration::from_millis(10));
-        app.update();
-        app.update();
-        app.update();
-        let elapsed = app.world().resource::<Time>().elapsed();
-        // The first update starts the clock; each later one adds a step.
-        assert_eq!(elapsed, Duration::from_millis(20));
-    }
 }

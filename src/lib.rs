@@ -11,7 +11,8 @@
 //! - [`firmware`]: the robot side: receive, compile, queue, execute (spec §4),
 //!   the no_std `crab-firmware` crate plus profile loading;
 //! - [`comms`]: the computer side of the radio: acked delivery, faults, plugin;
-//! - [`app`]: the control stages and how the App is built;
+//! - [`schedule`]: the control stages in their order, and the headless app;
+//! - [`app`]: the apps of a match, built from the feature plugins;
 //! - [`shutdown`]: stopping a live run: brake every robot, then exit;
 //! - [`world`]: entities, smoothing, frames and game state;
 //! - [`plan`]: plans as data, their compiler and the planner;
@@ -32,6 +33,7 @@ pub mod firmware;
 pub mod logging;
 pub mod plan;
 pub mod protocol;
+pub mod schedule;
 pub mod shutdown;
 pub mod sim;
 pub mod suggest;

@@ -25,8 +25,8 @@ use bevy_app::{App, AppExit, Plugin, PostUpdate, PreUpdate};
 use bevy_ecs::prelude::*;
 use bevy_time::Time;
 
-use crate::app::ControlSystems;
 use crate::protocol::Instruction;
+use crate::schedule::ControlSystems;
 
 /// Why the run stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

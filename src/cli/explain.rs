@@ -99,7 +99,7 @@ pub fn explain(args: &ExplainArgs, profile: &RobotProfile) -> Result<Explanation
         });
     }
     let line = args.line.as_deref().unwrap_or_default().as_bytes();
-    let line = super::packet::strip_terminator(line);
+    let line = crate::protocol::lines::strip_terminator(line);
     let p = match packet::decode(line).map_err(|e| e.to_string())? {
         Message::Data(p) if p.target.is_robot() => p,
         Message::Data(p) => {

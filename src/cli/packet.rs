@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 
 use crate::protocol::report::{self, LineReport};
-use crate::protocol::{Address, Frame, LineSplitter, Packet, abi, packet, text};
+use crate::protocol::{Address, Frame, LineSplitter, Packet, abi, lines, packet, text};
 
 /// The `packet` subcommands.
 #[derive(Debug, Subcommand)]
@@ -94,7 +94,7 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
         }
         PacketCommand::Explain(args) => super::explain::run(args),
         PacketCommand::Decode(args) => {
-            match report::describe(strip_terminator(args.line.as_bytes())) {
+            match report::describe(lines::strip_terminator(args.line.as_bytes())) {
                 Ok(r) => {
                     print_report(&r, args.json)?;
                     Ok(ExitCode::SUCCESS)
@@ -106,13 +106,6 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
             }
         }
     }
-}
-
-/// A line given on the command line without its trailing CR LF or LF.
-pub fn strip_terminator(line: &[u8]) -> &[u8] {
-    line.strip_suffix(b"\n")
-        .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
-        .unwrap_or(line)
 }
 
 /// Build the packet line `encode` prints; warnings go to the log.

@@ -14,8 +14,8 @@ use bevy_time::Time;
 
 use super::radio::{Radio, RadioEvent};
 use super::stats;
-use crate::app::ControlSystems;
 use crate::protocol::{Address, Checksum, Instruction};
+use crate::schedule::ControlSystems;
 use crate::shutdown::Shutdown;
 
 /// A request to send instructions to one of our robots.

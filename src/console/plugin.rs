@@ -17,9 +17,9 @@ use super::snapshot::{
     Decision, Latency, LinkView, PlanView, RobotView, Snapshot, Tracked, freshness, state_words,
 };
 use super::{ConsoleConfig, ConsoleError};
-use crate::app::ControlSystems;
 use crate::comms::LinkStats;
 use crate::plan::plugin::{ActivePlan, Planner};
+use crate::schedule::ControlSystems;
 use crate::world::systems::OurColor;
 use crate::world::{
     Ball, Controlled, Detections, Freshness, GameState, Heading, Pitch, Pose, Robot, SetGameState,

@@ -20,9 +20,9 @@ use super::compile::Plan;
 use super::decide::{self, Explanation, Memory, Role};
 use super::facts::{BallFacts, Facts, RobotFacts};
 use super::spec::GameStateSpec;
-use crate::app::ControlSystems;
 use crate::comms::SendInstructions;
 use crate::protocol::{Address, Instruction};
+use crate::schedule::ControlSystems;
 use crate::world::{
     Ball, Controlled, Freshness, GameState, Heading, Pitch, Pose, Robot, Team, Tracking, Velocity,
 };

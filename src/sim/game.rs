@@ -20,13 +20,14 @@ use super::params::SimParams;
 use super::physics::Physics;
 use super::referee::{Call, Referee, index, other};
 use super::robot::SimRobot;
-use crate::app::{MatchSetup, add_match_plugins, headless_app};
+use crate::app::{MatchSetup, add_match_plugins};
 use crate::comms::faults::Faults;
 use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
 use crate::firmware::profile::RobotProfile;
 use crate::plan::Plan;
 use crate::plan::plugin::ActivePlan;
 use crate::protocol::Address;
+use crate::schedule::headless_app;
 use crate::world::{
     GameState, Pitch, PlateColor, SetGameState, Side, SwitchSides, Team, TeamColor, WorldParams,
 };

@@ -24,7 +24,7 @@ use crossbeam_channel::{Receiver, Sender, TrySendError};
 use super::VisionError;
 use super::pipeline::{FrameDetections, Pipeline};
 use super::source::{self, FrameSource};
-use crate::app::ControlSystems;
+use crate::schedule::ControlSystems;
 use crate::world::{Detections, Pitch};
 
 /// What the vision thread sends.

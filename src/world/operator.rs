@@ -17,7 +17,7 @@ use tracing::Level;
 use super::control::{Control, allowed};
 use super::frames::SwitchSides;
 use super::game_state::{GameState, SetGameState, Team};
-use crate::app::ControlSystems;
+use crate::schedule::ControlSystems;
 use crate::shutdown::{StopReason, StopSwitch};
 
 /// What a line asks for.

@@ -17,8 +17,8 @@ use super::{
     Ball, Controlled, Detections, Goal, Heading, Pitch, PlateColor, Pose, Robot, Side, TeamColor,
     Tracking, Velocity, WorldParams,
 };
-use crate::app::ControlSystems;
 use crate::protocol::Address;
+use crate::schedule::ControlSystems;
 
 /// The world model: entities, smoothing, frames and game state.
 ///

@@ -105,6 +105,14 @@ impl<const N: usize> LineSplitter<N> {
     }
 }
 
+/// A line without its trailing CR LF or LF, if it has one (a line given
+/// on a command line, say).
+pub fn strip_terminator(line: &[u8]) -> &[u8] {
+    line.strip_suffix(b"\n")
+        .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
+        .unwrap_or(line)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,6 +131,14 @@ mod tests {
 
     fn line<const N: usize>(s: &str) -> Frame<N> {
         Frame::Line(heapless::Vec::from_slice(s.as_bytes()).unwrap())
+    }
+
+    #[test]
+    fn strip_terminator_takes_one_cr_lf_or_lf() {
+        assert_eq!(strip_terminator(b"1cBg08\r\n"), b"1cBg08");
+        assert_eq!(strip_terminator(b"1cBg08\n"), b"1cBg08");
+        assert_eq!(strip_terminator(b"1cBg08\r"), b"1cBg08\r");
+        assert_eq!(strip_terminator(b"a\n\n"), b"a\n");
     }
 
     #[test]
