@@ -5,7 +5,7 @@
 
 pub use crab_protocol::abi::*;
 
-use super::ProtocolError;
+use crab_protocol::ProtocolError;
 
 /// Decode a whole payload; a payload of zero instructions is an error, as
 /// every packet to a robot carries at least one.

@@ -7,7 +7,7 @@
 
 pub use crab_protocol::packet::*;
 
-use super::ProtocolError;
+use crab_protocol::ProtocolError;
 
 /// A data packet with its payload decoded.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

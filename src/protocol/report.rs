@@ -9,7 +9,8 @@ use std::fmt;
 use serde::Serialize;
 
 use super::packet::{self, Message};
-use super::{ProtocolError, TextError, abi};
+use super::{TextError, abi};
+use crab_protocol::ProtocolError;
 
 /// What a valid line is, field by field.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]

@@ -13,13 +13,16 @@
 pub mod annotate;
 pub mod calibrate;
 pub mod lens;
-pub mod params;
 pub mod picker;
 pub mod pipeline;
 pub mod plugin;
 pub mod render;
 pub mod source;
 pub mod window;
+
+/// The pitch file's vision section, which the world's pitch file owns (so
+/// that the world does not import vision).
+pub use crate::world::vision_params as params;
 
 use std::path::PathBuf;
 

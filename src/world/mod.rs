@@ -16,6 +16,7 @@ pub mod geometry;
 pub mod operator;
 pub mod pitch;
 pub mod systems;
+pub mod vision_params;
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;

@@ -12,8 +12,8 @@ use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use super::WorldError;
 use super::geometry::Homography;
+use crate::assets::AssetError as WorldError;
 
 /// The built-in pitches' text, by number.
 pub const BUILT_IN: [(&str, &str); 2] = [
@@ -141,7 +141,7 @@ pub struct PitchSpec {
     pub crop: Vec<(f64, f64)>,
     /// Marker sizes and filter settings of the vision pipeline.
     #[serde(default)]
-    pub vision: crate::vision::params::VisionParams,
+    pub vision: super::vision_params::VisionParams,
 }
 
 /// The pitch in use: its spec and what follows from it.
@@ -177,7 +177,7 @@ impl Pitch {
 
     /// Parse and check pitch text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Pitch, WorldError> {
-        let spec: PitchSpec = super::parse_ron(text, origin)?;
+        let spec: PitchSpec = crate::assets::parse_ron(text, origin)?;
         let invalid = |field: &'static str, reason: String| WorldError::Invalid {
             path: origin.to_string(),
             field,

@@ -1,4 +1,7 @@
 //! The vision figures of a pitch file: marker sizes, tolerances, filters.
+//!
+//! Plain data of the pitch file, kept with it in the world so that the
+//! world never imports vision; the pipeline reads it as `vision::params`.
 
 use serde::{Deserialize, Serialize};
 
