@@ -123,6 +123,44 @@ fn signal(child: &Child, name: &str) {
     assert!(ok, "kill -{name}");
 }
 
+/// A live `crab` with `args`: its standard input (kept open until ended),
+/// and its output and log lines as they come (a full pipe would stall the
+/// run's logging).
+struct LiveRun {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    out: std::sync::mpsc::Receiver<String>,
+    log: std::sync::mpsc::Receiver<String>,
+}
+
+impl LiveRun {
+    fn start(args: &[&str]) -> LiveRun {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        LiveRun {
+            stdin: child.stdin.take(),
+            out: lines(child.stdout.take().unwrap()),
+            log: lines(child.stderr.take().unwrap()),
+            child,
+        }
+    }
+
+    /// End it `how`; its exit status and the whole log.
+    fn end(mut self, how: Ending) -> (std::process::ExitStatus, String) {
+        end(&mut self.child, self.stdin.take(), how);
+        let status = self.child.wait().unwrap();
+        // The reader thread has the rest once the pipe closes.
+        let log: Vec<String> =
+            std::iter::from_fn(|| self.log.recv_timeout(Duration::from_secs(10)).ok()).collect();
+        (status, log.join("\n"))
+    }
+}
+
 /// How a run is ended.
 #[derive(Debug, Clone, Copy)]
 enum Ending {
@@ -158,34 +196,20 @@ fn twenty_live_runs_with_vision_end_cleanly_at_random_moments() {
     let ends = [Ending::Quit, Ending::CtrlD, Ending::Int, Ending::Term];
     for run in 0..20 {
         let how = ends[run % ends.len()];
-        let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
-            .args([
-                "--plan",
-                "game",
-                "--camera",
-                image,
-                "--no-console",
-                "-l",
-                "info,warning,error",
-            ])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let stdin = child.stdin.take();
-        let out = lines(child.stdout.take().unwrap());
-        let errs = lines(child.stderr.take().unwrap());
-        wait_for(&out, "control loop at");
+        let live = LiveRun::start(&[
+            "--plan",
+            "game",
+            "--camera",
+            image,
+            "--no-console",
+            "-l",
+            "info,warning,error",
+        ]);
+        wait_for(&live.out, "control loop at");
         // The random moment: anywhere in the first 400 ms of the loop,
         // while the vision thread reads and processes the image.
         std::thread::sleep(Duration::from_millis(rng.u64(0..400)));
-        end(&mut child, stdin, how);
-        let status = child.wait().unwrap();
-        // The reader thread has the rest once the pipe closes.
-        let err: String = std::iter::from_fn(|| errs.recv_timeout(Duration::from_secs(10)).ok())
-            .collect::<Vec<_>>()
-            .join("\n");
+        let (status, err) = live.end(how);
         assert_eq!(
             status.code(),
             Some(0),
@@ -212,30 +236,19 @@ fn sigterm_brakes_a_pty_robot_before_the_run_ends() {
         .unwrap();
     let robot_log = lines(robot.stderr.take().unwrap());
     // No plan: nothing but the stop sends anything.
-    let mut crab = Command::new(env!("CARGO_BIN_EXE_crab"))
-        .args(["-1", path.trim(), "--camera", "none", "--no-console"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stdin = crab.stdin.take();
-    let out = lines(crab.stdout.take().unwrap());
-    let crab_log = lines(crab.stderr.take().unwrap());
-    wait_for(&out, "control loop at");
-    signal(&crab, "TERM");
-    let status = crab.wait().unwrap();
-    drop(stdin);
+    let live = LiveRun::start(&["-1", path.trim(), "--camera", "none", "--no-console"]);
+    wait_for(&live.out, "control loop at");
+    let (status, log) = live.end(Ending::Term);
     let ran = wait_for(&robot_log, "run packet");
     let _ = robot.kill();
     let _ = robot.wait();
-    assert_eq!(status.code(), Some(0));
+    assert_eq!(status.code(), Some(0), "{log}");
     assert!(ran.ends_with("from c: BRAKE 1000"), "{ran}");
-    wait_for(
-        &crab_log,
-        "terminated (SIGTERM); braking the robots and stopping",
+    assert!(
+        log.contains("terminated (SIGTERM); braking the robots and stopping"),
+        "{log}"
     );
-    wait_for(&crab_log, "every robot acknowledged the BRAKE");
+    assert!(log.contains("every robot acknowledged the BRAKE"), "{log}");
 }
 
 #[test]
@@ -247,30 +260,20 @@ fn quitting_while_the_console_streams_the_camera_exits_cleanly() {
         "/tests/data/backgrounds/pitch0-room-3D03.png"
     );
     for run in 0..10 {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
-            .args([
-                "--plan",
-                "game",
-                "--camera",
-                image,
-                "--console",
-                "127.0.0.1:0",
-            ])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let stdin = child.stdin.take();
-        let out = lines(child.stdout.take().unwrap());
-        // Read as it comes: a full pipe would stall the run's logging.
-        let errs = lines(child.stderr.take().unwrap());
-        let url = wait_for(&out, "operator console: http://");
+        let live = LiveRun::start(&[
+            "--plan",
+            "game",
+            "--camera",
+            image,
+            "--console",
+            "127.0.0.1:0",
+        ]);
+        let url = wait_for(&live.out, "operator console: http://");
         let addr = url
             .trim_start_matches("operator console: http://")
             .trim_end_matches('/')
             .to_string();
-        wait_for(&out, "control loop at");
+        wait_for(&live.out, "control loop at");
         // Two viewers: the annotated frame and a mask, each until a JPEG
         // part has come, so that their threads are busy encoding.
         let viewers: Vec<std::net::TcpStream> = ["/camera.mjpg", "/camera.mjpg?mask=red"]
@@ -294,16 +297,8 @@ fn quitting_while_the_console_streams_the_camera_exits_cleanly() {
                 s
             })
             .collect();
-        end(&mut child, stdin, Ending::Quit);
-        let status = child.wait().unwrap();
+        let (status, err) = live.end(Ending::Quit);
         drop(viewers);
-        let err: Vec<String> =
-            std::iter::from_fn(|| errs.recv_timeout(Duration::from_secs(10)).ok()).collect();
-        assert_eq!(
-            status.code(),
-            Some(0),
-            "run {run}: {status:?}\n{}",
-            err.join("\n")
-        );
+        assert_eq!(status.code(), Some(0), "run {run}: {status:?}\n{err}");
     }
 }

@@ -91,42 +91,25 @@ pub fn transmit_instructions(
     shutdown: Option<ResMut<Shutdown>>,
 ) {
     let now = time.elapsed();
-    if let Some(mut shutdown) = shutdown.filter(|s| s.stopping()) {
-        requests.clear();
+    let mut shutdown = shutdown.filter(|s| s.stopping());
+    // Only the newest request per robot matters: it would supersede the rest.
+    let mut latest: BTreeMap<Address, &SendInstructions> = BTreeMap::new();
+    for request in requests.read() {
+        latest.insert(request.robot, request);
+    }
+    let mut newest: BTreeMap<Address, Vec<Instruction>> = latest
+        .into_iter()
+        .map(|(robot, r)| (robot, r.instructions.clone()))
+        .collect();
+    if let Some(shutdown) = shutdown.as_mut() {
+        // Stopping: the BRAKE to every robot, once, instead of any request.
+        newest.clear();
         if !shutdown.braked {
-            let brake = vec![shutdown.brake];
-            for (&robot, radio) in radios.0.iter_mut() {
-                match radio.send(&brake, now) {
-                    Ok(checksum) => {
-                        sent.write(InstructionsSent {
-                            robot,
-                            checksum,
-                            instructions: brake.clone(),
-                        });
-                    }
-                    Err(e) => {
-                        tracing::error!("robot {robot} ({}): BRAKE not sent: {e}", robot.name())
-                    }
-                }
-            }
+            newest.extend(radios.0.keys().map(|&robot| (robot, vec![shutdown.brake])));
             shutdown.braked = true;
         }
-        for radio in radios.0.values_mut() {
-            radio.transmit(now);
-        }
-        // A robot whose RF stick is gone cannot be waited for.
-        shutdown.delivered = radios
-            .0
-            .values()
-            .all(|r| r.link().pending().is_none() || !r.connected());
-        return;
     }
-    // Only the newest request per robot matters: it would supersede the rest.
-    let mut newest: BTreeMap<Address, &SendInstructions> = BTreeMap::new();
-    for request in requests.read() {
-        newest.insert(request.robot, request);
-    }
-    for (robot, request) in newest {
+    for (robot, instructions) in newest {
         let Some(radio) = radios.0.get_mut(&robot) else {
             tracing::warn!(
                 "robot {robot} ({}) has no radio; instructions dropped",
@@ -134,12 +117,12 @@ pub fn transmit_instructions(
             );
             continue;
         };
-        match radio.send(&request.instructions, now) {
+        match radio.send(&instructions, now) {
             Ok(checksum) => {
                 sent.write(InstructionsSent {
                     robot,
                     checksum,
-                    instructions: request.instructions.clone(),
+                    instructions,
                 });
             }
             Err(e) => tracing::error!("robot {robot} ({}): not sent: {e}", robot.name()),
@@ -147,6 +130,13 @@ pub fn transmit_instructions(
     }
     for radio in radios.0.values_mut() {
         radio.transmit(now);
+    }
+    if let Some(shutdown) = shutdown.as_mut() {
+        // A robot whose RF stick is gone cannot be waited for.
+        shutdown.delivered = radios
+            .0
+            .values()
+            .all(|r| r.link().pending().is_none() || !r.connected());
     }
 }
 

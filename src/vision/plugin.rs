@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use bevy_app::{App, Plugin, PreUpdate};
 use bevy_ecs::prelude::*;
 use bevy_time::Time;
-use crossbeam_channel::{Receiver, Sender, TrySendError};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
 
 use super::VisionError;
 use super::pipeline::{FrameDetections, Pipeline};
@@ -97,7 +97,8 @@ const JOIN_LIMIT: Duration = Duration::from_secs(3);
 /// The vision thread itself: asked to stop and joined when dropped.
 #[derive(Resource)]
 pub struct VisionThread {
-    stop: Arc<AtomicBool>,
+    /// Dropping it is the stop: the thread sees the channel disconnected.
+    stop: Option<Sender<()>>,
     handle: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -105,7 +106,7 @@ impl VisionThread {
     /// Ask the thread to stop and wait for it, at most `limit`; whether it
     /// ended in time.
     pub fn stop(&mut self, limit: Duration) -> bool {
-        self.stop.store(true, Ordering::Release);
+        self.stop.take();
         let Some(handle) = self.handle.take() else {
             return true;
         };
@@ -137,19 +138,10 @@ pub struct VisionPlugin {
 }
 
 impl VisionPlugin {
-    /// Vision on a source as `crab vision --source` takes it (files loop),
-    /// reopened every second after an outage.
-    pub fn new(spec: String, pitch: &Pitch) -> VisionPlugin {
-        let capture = pitch.spec.capture.clone();
-        VisionPlugin::with_opener(
-            Box::new(move || source::open(&spec, &capture, true)),
-            Duration::from_secs(1),
-        )
-    }
-
-    /// Vision on `first`, a source already opened from `spec` (so that a
-    /// source that does not open is an error before the run starts);
-    /// after an outage, `spec` is reopened every second.
+    /// Vision on `first`, a source already opened from `spec` as `crab
+    /// vision --source` takes it (files loop), so that a source that does
+    /// not open is an error before the run starts; after an outage, `spec`
+    /// is reopened every second.
     pub fn opened(first: Box<dyn FrameSource>, spec: String, pitch: &Pitch) -> VisionPlugin {
         let capture = pitch.spec.capture.clone();
         let mut first = Some(first);
@@ -186,14 +178,16 @@ impl Plugin for VisionPlugin {
         let status = Arc::new(VisionStatus::default());
         let latest: LatestFrame = Arc::default();
         let (shared, retry, last) = (status.clone(), self.retry, latest.clone());
-        let stop = Arc::new(AtomicBool::new(false));
-        let stopping = stop.clone();
+        let (stop, stopping) = crossbeam_channel::bounded::<()>(0);
         let handle = std::thread::Builder::new()
             .name("vision".into())
             .spawn(move || run(opener, &pitch, &tx, &shared, &last, retry, &stopping))
             .map_err(|e| tracing::error!("the vision thread did not start: {e}"))
             .ok();
-        app.insert_resource(VisionThread { stop, handle });
+        app.insert_resource(VisionThread {
+            stop: Some(stop),
+            handle,
+        });
         app.insert_resource(VisionInput {
             rx,
             latest,
@@ -205,8 +199,8 @@ impl Plugin for VisionPlugin {
 }
 
 /// The vision thread: open, read and process until the source stops, then
-/// report once and reopen every `retry`; ends when asked to `stop` or when
-/// the app is gone.
+/// report once and reopen every `retry`; ends when `stop` disconnects (the
+/// app is gone).
 fn run(
     mut open: Opener,
     pitch: &Pitch,
@@ -214,9 +208,9 @@ fn run(
     status: &Arc<VisionStatus>,
     latest: &LatestFrame,
     retry: Duration,
-    stop: &AtomicBool,
+    stop: &Receiver<()>,
 ) {
-    let stopped = || stop.load(Ordering::Acquire);
+    let stopped = || matches!(stop.try_recv(), Err(TryRecvError::Disconnected));
     let mut pipeline = match Pipeline::new(pitch) {
         Ok(p) => p,
         Err(e) => return tracing::error!("vision: {e}"),
@@ -273,17 +267,9 @@ fn run(
             }
             Err(e) => report(&e.to_string(), &mut reported),
         }
-        // The app holds the other reference: without it, nobody listens.
-        if Arc::strong_count(status) == 1 {
+        // Wait for the retry; the stop (a disconnected channel) ends it at once.
+        if let Err(RecvTimeoutError::Disconnected) = stop.recv_timeout(retry) {
             return;
-        }
-        // Wait for the retry in short naps, so that a stop is not held up.
-        let until = Instant::now() + retry;
-        while Instant::now() < until {
-            if stopped() {
-                return;
-            }
-            std::thread::sleep(retry.min(Duration::from_millis(20)));
         }
     }
 }
