@@ -1,43 +1,56 @@
-//! Criterion benchmark of one planner decision (goal, action, instructions,
-//! explanation) for the defender of plans/game.ron in a Defend scene.
+//! Criterion benchmark of one planner decision: the defender of
+//! plans/game.ron in a Defend scene, through the planner's own systems
+//! (Assess, Decide, Act) in a headless app; its teammate is assessed but
+//! not due.
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glam::DVec2;
-use tractor_crab::plan::decide::{Memory, Role, decide};
-use tractor_crab::plan::facts::{BallFacts, Facts, RobotFacts};
-use tractor_crab::plan::spec::GameStateSpec;
+use tractor_crab::plan::decision::DecisionClock;
+use tractor_crab::plan::explain::scene_app;
+use tractor_crab::plan::scene::Scene;
+use tractor_crab::protocol::Address;
+use tractor_crab::world::{Controlled, Pitch, WorldParams};
+
+const SCENE: &str = "(
+    state: Normal, our_color: blue, our_goal: left,
+    ball: Some((at: (0, 300), velocity: (-900, -150))),
+    robots: [
+        (team: blue, plate: green, at: (-1300, -700), heading: 90),
+        (team: blue, plate: pink, at: (600, -500), heading: 178),
+        (team: yellow, plate: green, at: (150, 350), heading: 178),
+        (team: yellow, plate: pink, at: (900, 400), heading: 178),
+    ],
+)";
 
 fn decision(c: &mut Criterion) {
     let (plan, _) = tractor_crab::plan::load(Path::new("plans/game.ron")).unwrap();
-    let robot = |x: f64, y: f64, h: f64| RobotFacts {
-        at: DVec2::new(x, y),
-        heading: h,
+    let scene = Scene::parse(SCENE, "bench").unwrap();
+    let mut app = scene_app(
+        &plan,
+        &scene,
+        &Pitch::built_in(0).unwrap(),
+        &WorldParams::default(),
+    );
+    app.update();
+    let due = |app: &mut bevy_app::App| {
+        let world = app.world_mut();
+        let mut clocks = world.query::<(&Controlled, &mut DecisionClock)>();
+        for (c, mut clock) in clocks.iter_mut(world) {
+            clock.next_at = if c.link == Address::Defender {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            };
+            clock.last_at = None;
+        }
     };
-    let facts = Facts {
-        state: GameStateSpec::Normal,
-        me: robot(-1300.0, -700.0, 1.57),
-        grabbers_open: true,
-        has_ball: false,
-        mate: Some(robot(600.0, -500.0, 3.1)),
-        opponents: vec![robot(150.0, 350.0, 3.1), robot(900.0, 400.0, 3.1)],
-        ball: Some(BallFacts {
-            at: DVec2::new(0.0, 300.0),
-            velocity: DVec2::new(-900.0, -150.0),
-        }),
-        pitch_length: 2910.0,
-    };
-    let mut memory = Memory::new(&plan);
     c.bench_function("plan/decide_defender", |b| {
         b.iter(|| {
-            decide(
-                black_box(&plan),
-                Role::Defender,
-                black_box(&facts),
-                &mut memory,
-            )
+            due(&mut app);
+            app.update();
+            black_box(&mut app);
         })
     });
 }

@@ -1,6 +1,8 @@
 //! Criterion benchmark of one control tick of a 2v2 world: a frame of
 //! detections (ball and four plates) in, smoothing and game state, radios
-//! (two robots on in-process channels) out.
+//! (two robots on in-process channels) out; `world/tick_2v2` without a
+//! plan, `world/tick_2v2_planned` with plans/game.ron deciding as in a
+//! match (each robot when its delay runs out or an interrupt holds).
 
 use std::time::Duration;
 
@@ -14,6 +16,16 @@ use tractor_crab::world::{
 };
 
 fn tick(c: &mut Criterion) {
+    bench(c, "world/tick_2v2", None);
+    let (game, _) = tractor_crab::plan::load(std::path::Path::new("plans/game.ron")).unwrap();
+    bench(
+        c,
+        "world/tick_2v2_planned",
+        Some(tractor_crab::plan::reload::ActivePlan::new(game, None)),
+    );
+}
+
+fn bench(c: &mut Criterion, name: &str, plan: Option<tractor_crab::plan::reload::ActivePlan>) {
     let mut app = headless_app(Duration::from_millis(33));
     let mut radios = Radios::default();
     let mut far_ends = Vec::new();
@@ -29,12 +41,13 @@ fn tick(c: &mut Criterion) {
         &mut app,
         MatchSetup {
             radios,
+            plan,
             ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
         },
     );
     app.update();
     let mut t = 0.0f64;
-    c.bench_function("world/tick_2v2", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
             t += 0.033;
             let robots = [

@@ -24,7 +24,7 @@ pub struct MatchSetup {
     /// Our robots' radios.
     pub radios: crate::comms::Radios,
     /// The plan, if the robots are to play (no plan: nothing is decided).
-    pub plan: Option<crate::plan::plugin::ActivePlan>,
+    pub plan: Option<crate::plan::reload::ActivePlan>,
     /// Vision on the camera or other frame source (none: nothing is seen).
     pub camera: Option<crate::vision::plugin::VisionPlugin>,
 }

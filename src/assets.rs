@@ -30,6 +30,14 @@ pub enum AssetError {
         /// What is wrong.
         reason: String,
     },
+    /// Longer than a file of its kind may be (read no further).
+    #[error("{}: longer than the {limit} bytes allowed; is it the right file?", path.display())]
+    TooBig {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// A value that cannot be used.
     #[error("{path}: {field}: {reason}")]
     Invalid {
@@ -73,5 +81,30 @@ pub fn read(path: &std::path::Path) -> Result<String, AssetError> {
     std::fs::read_to_string(path).map_err(|source| AssetError::Io {
         path: path.to_path_buf(),
         source,
+    })
+}
+
+/// Read a file's text, refusing one longer than `limit` bytes without
+/// reading past the limit (so `/dev/zero` cannot exhaust memory).
+pub fn read_limited(path: &std::path::Path, limit: u64) -> Result<String, AssetError> {
+    use std::io::Read as _;
+    let io = |source| AssetError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(AssetError::TooBig {
+            path: path.to_path_buf(),
+            limit,
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        ))
     })
 }

@@ -449,7 +449,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         None => {
             let config = MatchConfig::resolve(&cli)?;
             let plan = match &config.plan {
-                Some(path) => Some(crate::plan::plugin::ActivePlan::new(
+                Some(path) => Some(crate::plan::reload::ActivePlan::new(
                     load_plan(path)?,
                     Some(path.clone()),
                 )),

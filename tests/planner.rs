@@ -10,14 +10,17 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
 use tractor_crab::comms::SendInstructions;
-use tractor_crab::plan::decide::{Memory, Role, decide};
-use tractor_crab::plan::facts::{BallFacts, Facts, RobotFacts};
-use tractor_crab::plan::plugin::{ActivePlan, Planner};
+use tractor_crab::plan::decision::{DecisionClock, LastDecision, Memory};
+use tractor_crab::plan::explain::{decide_now, scene_app};
+use tractor_crab::plan::reload::ActivePlan;
+use tractor_crab::plan::scene::{Scene, SceneBall, SceneGrabbers, SceneRobot};
+use tractor_crab::plan::situation::{BallFacts, RobotFacts};
 use tractor_crab::plan::spec::GameStateSpec;
 use tractor_crab::plan::{self, Plan};
-use tractor_crab::protocol::Instruction;
+use tractor_crab::protocol::{Address, Instruction};
 use tractor_crab::world::{
-    BallDetection, Detections, Pitch, PlateColor, RobotDetection, Side, TeamColor, WorldParams,
+    BallDetection, Controlled, Detections, Heading, Pitch, PlateColor, Pose, RobotDetection, Side,
+    TeamColor, WorldParams,
 };
 
 fn game() -> Plan {
@@ -31,27 +34,115 @@ fn robot(x: f64, y: f64, heading_deg: f64) -> RobotFacts {
     }
 }
 
-/// A scene in the team frame: our goal at (-1455, 0).
+/// Which of our robots a test asks about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    Defender,
+    Attacker,
+}
+
+/// A moment in the team frame (our goal at (-1455, 0)): the robot asked
+/// about, its teammate, the opponents and the ball.
+#[derive(Debug, Clone)]
+struct Facts {
+    state: GameStateSpec,
+    me: RobotFacts,
+    grabbers_open: bool,
+    mate: Option<RobotFacts>,
+    opponents: Vec<RobotFacts>,
+    ball: Option<BallFacts>,
+}
+
 fn facts(me: RobotFacts, ball: Option<(f64, f64, f64, f64)>, opponents: Vec<RobotFacts>) -> Facts {
     Facts {
         state: GameStateSpec::Normal,
         me,
         grabbers_open: true,
-        has_ball: false,
         mate: Some(robot(600.0, 600.0, 180.0)),
         opponents,
         ball: ball.map(|(x, y, vx, vy)| BallFacts {
             at: DVec2::new(x, y),
             velocity: DVec2::new(vx, vy),
         }),
-        pitch_length: 2910.0,
     }
 }
 
+/// The facts as a scene: blue, our goal on the left (so the pitch frame is
+/// the team frame); the robot asked about wears its role's plate.
+fn scene(role: Role, f: &Facts) -> Scene {
+    let params = WorldParams::default();
+    let (mine, other) = match role {
+        Role::Defender => (params.defender_plate, params.attacker_plate),
+        Role::Attacker => (params.attacker_plate, params.defender_plate),
+    };
+    let at = |r: &RobotFacts| (r.at.x, r.at.y);
+    let mut robots = vec![SceneRobot {
+        team: TeamColor::Blue,
+        plate: mine,
+        at: at(&f.me),
+        heading: f.me.heading.to_degrees(),
+        grabbers: if f.grabbers_open {
+            SceneGrabbers::Open
+        } else {
+            SceneGrabbers::Closed
+        },
+    }];
+    robots.extend(f.mate.iter().map(|m| SceneRobot {
+        team: TeamColor::Blue,
+        plate: other,
+        at: at(m),
+        heading: m.heading.to_degrees(),
+        grabbers: SceneGrabbers::Open,
+    }));
+    let plates = [PlateColor::Green, PlateColor::Pink];
+    assert!(f.opponents.len() <= 2, "a side has two robots");
+    robots.extend(f.opponents.iter().zip(plates).map(|(o, plate)| SceneRobot {
+        team: TeamColor::Yellow,
+        plate,
+        at: at(o),
+        heading: o.heading.to_degrees(),
+        grabbers: SceneGrabbers::Open,
+    }));
+    Scene {
+        state: f.state,
+        our_color: TeamColor::Blue,
+        our_goal: Side::Left,
+        ball: f.ball.map(|b| SceneBall {
+            at: (b.at.x, b.at.y),
+            velocity: (b.velocity.x, b.velocity.y),
+        }),
+        robots,
+    }
+}
+
+fn link(role: Role) -> Address {
+    match role {
+        Role::Defender => Address::Defender,
+        Role::Attacker => Address::Attacker,
+    }
+}
+
+fn app_for(role: Role, f: &Facts) -> bevy_app::App {
+    scene_app(
+        &game(),
+        &scene(role, f),
+        &Pitch::built_in(0).unwrap(),
+        &WorldParams::default(),
+    )
+}
+
+fn decision_of(app: &mut bevy_app::App, role: Role) -> LastDecision {
+    decide_now(app)
+        .into_iter()
+        .find(|(a, _)| *a == link(role))
+        .expect("our robot decided")
+        .1
+}
+
 fn choice(role: Role, f: &Facts) -> (String, Option<String>, Vec<Instruction>) {
-    let p = game();
-    let d = decide(&p, role, f, &mut Memory::new(&p));
-    (d.explanation.goal, d.explanation.action, d.instructions)
+    let d = decision_of(&mut app_for(role, f), role);
+    let e = d.explanation.expect("explained");
+    (e.goal, e.action, d.instructions)
 }
 
 fn goal_and_action(role: Role, f: &Facts) -> (String, String) {
@@ -59,10 +150,10 @@ fn goal_and_action(role: Role, f: &Facts) -> (String, String) {
     (g, a.unwrap_or_default())
 }
 
-/// Our defender holding the ball just in front of it.
+/// Our defender holding the ball just in front of it: closed grabbers and
+/// the ball in reach is what Assess believes is holding it.
 fn holding_ball() -> Facts {
     Facts {
-        has_ball: true,
         grabbers_open: false,
         ..facts(
             robot(-1000.0, 0.0, 0.0),
@@ -294,14 +385,13 @@ fn appendix_d2_and_d3_rows() {
 
 #[test]
 fn turning_to_a_catch_point_then_moving_onto_it() {
-    let p = game();
     let f = facts(
         robot(-600.0, 0.0, 90.0),
         Some((0.0, 0.0, 0.0, 0.0)),
         vec![robot(1200.0, 0.0, 180.0)],
     );
-    let mut memory = Memory::new(&p);
-    let d = decide(&p, Role::Defender, &f, &mut memory);
+    let mut app = app_for(Role::Defender, &f);
+    let d = decision_of(&mut app, Role::Defender);
     // Tangent points from (-600, 0) to the 150 mm circle face the ball at
     // +-75.5 degrees; from 90 the nearer is +75.5: a 14.5 degree clockwise
     // turn (SPIN is clockwise positive), then 581 mm sideways.
@@ -311,17 +401,29 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
     assert!((spin - 869).abs() <= 2, "{spin}");
     assert!((s.abs() - 581).abs() <= 2, "{s}");
     // An overshoot: the robot went 120 mm too far; it moves back to the same point.
-    let (point, _) = memory.catch_point.unwrap();
+    let world = app.world_mut();
+    let (point, _) = world
+        .query::<(&Controlled, &Memory)>()
+        .iter(world)
+        .find(|(c, _)| c.link == Address::Defender)
+        .and_then(|(_, m)| m.catch_point)
+        .unwrap();
     let face = (DVec2::ZERO - point).to_angle();
     let beyond = point + tractor_crab::plan::geometry::right_of(face) * 120.0;
-    let f2 = Facts {
-        me: RobotFacts {
-            at: beyond,
-            heading: face,
-        },
-        ..f
-    };
-    let d2 = decide(&p, Role::Defender, &f2, &mut memory);
+    let mut robots = world.query::<(&Controlled, &mut Pose, &mut Heading)>();
+    for (c, mut pose, mut heading) in robots.iter_mut(world) {
+        if c.link == Address::Defender {
+            *pose = Pose {
+                pitch: beyond,
+                team: beyond,
+            };
+            *heading = Heading {
+                pitch: face,
+                team: face,
+            };
+        }
+    }
+    let d2 = decision_of(&mut app, Role::Defender);
     assert_eq!(d2.instructions, vec![Instruction::Strait(-120)]);
 }
 
@@ -433,10 +535,10 @@ fn decisions_wait_for_the_first_delay_then_follow_each_actions_delay() {
 fn last_decision(app: &mut bevy_app::App) -> Option<f64> {
     let world = app.world_mut();
     world
-        .query::<(&tractor_crab::world::Controlled, &Planner)>()
+        .query::<(&Controlled, &DecisionClock)>()
         .iter(world)
-        .find(|(c, _)| c.link == tractor_crab::protocol::Address::Defender)
-        .and_then(|(_, p)| p.last_decision_at)
+        .find(|(c, _)| c.link == Address::Defender)
+        .and_then(|(_, clock)| clock.last_at)
 }
 
 #[test]
@@ -470,7 +572,6 @@ fn a_ball_coming_at_our_goal_interrupts_but_not_more_than_every_2_s() {
     }
     let (first, second) = (decisions[0], decisions[1]);
     let planned = {
-        let p = game();
         let f = facts(
             RobotFacts {
                 at: me.0,
@@ -479,8 +580,9 @@ fn a_ball_coming_at_our_goal_interrupts_but_not_more_than_every_2_s() {
             Some((-200.0, 0.0, 0.0, 0.0)),
             vec![],
         );
-        decide(&p, Role::Defender, &f, &mut Memory::new(&p))
+        decision_of(&mut app_for(Role::Defender, &f), Role::Defender)
             .explanation
+            .unwrap()
             .delay
     };
     assert!(planned > 2.5, "the GetBall move is long: {planned}");
@@ -499,34 +601,48 @@ fn a_changed_plan_is_swapped_in_and_a_broken_one_keeps_the_old() {
     let path = dir.join("plan.ron");
     let original = std::fs::read_to_string("plans/defend_drill.ron").unwrap();
     std::fs::write(&path, &original).unwrap();
+    let common = std::fs::read_to_string("plans/common.ron").unwrap();
+    std::fs::write(dir.join("common.ron"), &common).unwrap();
     let mut app = match_app(Some(path.clone()));
     let radius = |app: &bevy_app::App| {
         app.world()
             .resource::<ActivePlan>()
             .plan
-            .param("defend_radius")
+            .beliefs
+            .defend_radius
+    };
+    // The compile runs on its own thread; tick until it has been taken in
+    // (bounded: a reload that never comes fails the test).
+    let settle = |app: &mut bevy_app::App, reloads: u64, errors: bool| {
+        let start = std::time::Instant::now();
+        loop {
+            app.update();
+            let active = app.world().resource::<ActivePlan>();
+            let done = active.reloads > reloads || (errors && active.last_error.is_some());
+            if done && !active.compiling() {
+                break;
+            }
+            assert!(start.elapsed() < Duration::from_secs(20), "no reload came");
+            std::thread::yield_now();
+        }
     };
     assert_eq!(radius(&app), 500.0);
     // Make sure the modification time moves on.
     std::thread::sleep(Duration::from_millis(20));
+    // A change in the extended file counts: it is watched too.
     std::fs::write(
-        &path,
-        original.replace("\"defend_radius\": Mm(500)", "\"defend_radius\": Mm(600)"),
+        dir.join("common.ron"),
+        common.replace("\"defend_radius\": Mm(500)", "\"defend_radius\": Mm(600)"),
     )
     .unwrap();
-    for _ in 0..20 {
-        app.update();
-    }
+    settle(&mut app, 0, false);
     assert_eq!(radius(&app), 600.0, "reloaded");
     std::thread::sleep(Duration::from_millis(20));
     std::fs::write(&path, original.replace("action: Wiggle", "action: Wigle")).unwrap();
-    for _ in 0..20 {
-        app.update();
-    }
+    settle(&mut app, 1, true);
     let active = app.world().resource::<ActivePlan>();
     assert_eq!(
-        active.plan.param("defend_radius"),
-        600.0,
+        active.plan.beliefs.defend_radius, 600.0,
         "the old plan stays"
     );
     let err = active.last_error.clone().unwrap();
@@ -537,7 +653,7 @@ fn a_changed_plan_is_swapped_in_and_a_broken_one_keeps_the_old() {
     let _ = std::fs::remove_dir_all(&dir);
     // Planners were attached to our two robots.
     let world = app.world_mut();
-    assert_eq!(world.query::<&Planner>().iter(world).count(), 2);
+    assert_eq!(world.query::<&DecisionClock>().iter(world).count(), 2);
 }
 
 #[test]
@@ -556,7 +672,7 @@ fn crab_explain_prints_each_robots_decision() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.starts_with("Defender: goal Defend (rule 9, plans/game.ron line 47)"),
+        out.starts_with("defender: goal Defend (rule 9, plans/game.ron line 17)"),
         "{out}"
     );
     assert!(
@@ -564,7 +680,7 @@ fn crab_explain_prints_each_robots_decision() {
         "{out}"
     );
     assert!(out.contains("RotateToDefendPoint  taken"), "{out}");
-    assert!(out.contains("Attacker: goal Support"), "{out}");
+    assert!(out.contains("attacker: goal Support"), "{out}");
     let o = Command::new(crab)
         .args([
             "explain",

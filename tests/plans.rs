@@ -6,26 +6,57 @@ use std::process::Command;
 
 use tractor_crab::plan;
 
-#[test]
-fn every_shipped_plan_compiles_without_warnings() {
-    let mut seen = 0;
-    for entry in std::fs::read_dir("plans").unwrap() {
+/// Every `.ron` file under `dir`, recursively.
+fn ron_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "ron") {
-            let (compiled, warnings) = plan::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            assert!(warnings.is_empty(), "{}: {warnings:?}", path.display());
-            assert!(!compiled.defender.is_empty() && !compiled.attacker.is_empty());
-            seen += 1;
+        if path.is_dir() {
+            ron_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "ron") {
+            out.push(path);
         }
     }
-    assert!(seen >= 3, "game, defend_drill and grab_drill");
+}
+
+#[test]
+fn every_shipped_plan_compiles_without_warnings() {
+    let mut files = Vec::new();
+    ron_files(Path::new("plans"), &mut files);
+    files.sort();
+    let mut roles_seen = 0;
+    for path in &files {
+        let (compiled, warnings) = plan::load(path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(warnings.is_empty(), "{}: {warnings:?}", path.display());
+        // A base that others extend has no roles of its own; a plan has both.
+        if !compiled.roles.is_empty() {
+            for role in ["defender", "attacker"] {
+                assert!(
+                    compiled.role(role).is_some_and(|r| !r.rules.is_empty()),
+                    "{}: {role}",
+                    path.display()
+                );
+            }
+            roles_seen += 1;
+        }
+    }
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    assert!(
+        names.contains(&"plans/opponents/basic.ron".to_string()),
+        "the walk goes into folders: {names:?}"
+    );
+    assert!(
+        roles_seen >= 4,
+        "game, both drills and the opponent: {names:?}"
+    );
 }
 
 #[test]
 fn the_game_plan_follows_figure_3() {
     let (p, _) = plan::load(Path::new("plans/game.ron")).unwrap();
     let goals: Vec<&str> = p
-        .defender
+        .role("defender")
+        .unwrap()
+        .rules
         .iter()
         .map(|r| p.goals[r.goal].name.as_str())
         .collect();
@@ -43,49 +74,89 @@ fn the_game_plan_follows_figure_3() {
             "Defend"
         ]
     );
-    // Params are in run-time units: degrees became radians.
-    assert!((p.param("rotation_threshold") - 0.1).abs() < 1e-3);
-    assert_eq!(p.param("defend_radius"), 500.0);
+    // Params are typed and in run-time units: degrees became radians.
+    assert!((p.timing.rotation_threshold - 0.1).abs() < 1e-3);
+    assert_eq!(p.beliefs.defend_radius, 500.0);
+    assert_eq!(p.timing.close_time, 1.3);
+    assert_eq!(p.file_names, ["plans/common.ron", "plans/game.ron"]);
+    assert_eq!(p.interrupts.len(), 1);
+    assert_eq!(p.interrupts[0].at_most_every, 2.0);
 }
 
-/// Each broken plan, the position of its error and words from its message.
-const INVALID: [(&str, &str, &str); 9] = [
-    ("syntax_error", "6:9", "Expected comma"),
-    ("unknown_action", "28:42", "did you mean `Wiggle`?"),
+/// Each broken plan, the file and position of its error and words from its
+/// message (the file is the plan's own unless it names another).
+const INVALID: [(&str, &str, &str); 16] = [
+    ("syntax_error", "8:9", "Expected comma"),
+    ("unknown_action", "29:42", "did you mean `Wiggle`?"),
     (
         "unknown_precondition",
-        "28:20",
+        "29:20",
         "did you mean `GrabbersOpen`?",
     ),
     (
         "wrong_argument_type",
-        "27:29",
+        "28:29",
         "FacingBall takes an angle (Deg), not a length (Mm)",
     ),
     (
         "param_of_the_wrong_unit",
-        "27:29",
-        "param `defend_radius` is a length (Mm)",
+        "28:29",
+        "FacingBall needs param `defend_radius` as an angle (Deg), but it is a length (Mm)",
     ),
     (
         "missing_game_state_coverage",
-        "21:9",
+        "22:9",
         "attacker: no rule applies in game state Normal",
     ),
     (
         "unknown_param",
-        "18:20",
-        "unknown param `idle_distnce`; did you mean `idle_distance`?",
+        "19:20",
+        "needs param `idle_distnce`, a length (Mm), which is not in `params` (did you mean `idle_distance`?)",
     ),
     (
         "unknown_goal",
-        "19:34",
+        "20:34",
         "unknown goal `Defnd`; did you mean `Defend`?",
     ),
     (
         "missing_param",
-        "27:42",
+        "28:42",
         "Wiggle needs param `wiggle_amplitude`",
+    ),
+    (
+        "interrupt_missing_param",
+        "6:16",
+        "interrupt 1: BallWithin needs param `close_by`",
+    ),
+    (
+        "action_argument_unit",
+        "11:57",
+        "GoToStaticBall argument `catch_distance` takes a length (Mm), not an angle (Deg)",
+    ),
+    (
+        "unknown_action_argument",
+        "12:57",
+        "GoToStaticBall has no argument `catch_distanse`; did you mean `catch_distance`?",
+    ),
+    (
+        "extends_cycle",
+        "cycle/back.ron:4:5",
+        "`extends` makes a cycle: tests/plans/invalid/extends_cycle.ron extends tests/plans/invalid/cycle/back.ron extends tests/plans/invalid/extends_cycle.ron",
+    ),
+    (
+        "extends_missing",
+        "3:5",
+        "extends `no_such_base.ron`: cannot read tests/plans/invalid/no_such_base.ron",
+    ),
+    (
+        "role_without_robot",
+        "8:9",
+        "role `keeper` is played by no robot",
+    ),
+    (
+        "extended_file_error",
+        "broken/base.ron:6:22",
+        "Unexpected variant named `Sec` in enum `Quantity`",
     ),
 ];
 
@@ -93,6 +164,7 @@ const INVALID: [(&str, &str, &str); 9] = [
 fn broken_plans_fail_with_their_message_and_position() {
     let mut files: Vec<String> = std::fs::read_dir("tests/plans/invalid")
         .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().is_file())
         .map(|e| {
             e.unwrap()
                 .path()
@@ -109,9 +181,43 @@ fn broken_plans_fail_with_their_message_and_position() {
     for (name, at, words) in INVALID {
         let path = format!("tests/plans/invalid/{name}.ron");
         let err = plan::load(Path::new(&path)).unwrap_err().to_string();
-        assert!(err.starts_with(&format!("{path}:{at}: ")), "{name}: {err}");
+        let place = if at.contains(".ron:") {
+            format!("tests/plans/invalid/{at}: ")
+        } else {
+            format!("{path}:{at}: ")
+        };
+        assert!(err.starts_with(&place), "{name}: {err}");
         assert!(err.contains(words), "{name}: {err}");
     }
+}
+
+#[test]
+fn a_plan_over_the_size_limit_is_refused_without_reading_it_all() {
+    // /dev/zero never ends: reading it whole would exhaust memory.
+    let err = plan::load(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(
+        err.contains("longer than the 1048576 bytes allowed"),
+        "{err}"
+    );
+    let big = format!("(params: {{}}) // {}", "x".repeat(1 << 20));
+    let err = plan::compile(&big, "big.ron").unwrap_err().to_string();
+    assert!(err.starts_with("big.ron: longer than"), "{err}");
+}
+
+#[test]
+fn a_missing_param_is_an_error_not_zero() {
+    // Before params were resolved at compile time, a plan without
+    // `heading_to_goal` checked as ok and its interrupt read 0 degrees.
+    let text = std::fs::read_to_string("plans/common.ron")
+        .unwrap()
+        .replace("\"heading_to_goal\": Deg(22.92),", "");
+    let err = plan::compile(&text, "plans/common-without.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("interrupt 1: BallHeadingToOurGoal needs param `heading_to_goal`"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -151,7 +257,7 @@ fn crab_check_prints_summaries_or_errors() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("plans/game.ron: ok: 22 params; defender 9 rules, attacker 8 rules; 10 goals"),
+        out.contains("plans/game.ron (with plans/common.ron): ok: 40 params; defender 9 rules, attacker 8 rules; 10 goals; 1 interrupts"),
         "{out}"
     );
     assert_eq!(out.lines().count(), 3);
@@ -167,7 +273,7 @@ fn crab_check_prints_summaries_or_errors() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("tests/plans/invalid/unknown_goal.ron:19:34: defender rule 3: unknown goal"),
+        err.contains("tests/plans/invalid/unknown_goal.ron:20:34: defender rule 3: unknown goal"),
         "{err}"
     );
     assert!(
@@ -180,7 +286,7 @@ fn crab_check_prints_summaries_or_errors() {
         .unwrap();
     assert!(o.status.success());
     assert!(
-        String::from_utf8_lossy(&o.stdout).contains("warnings.ron:21:14: warning: defender rule 4")
+        String::from_utf8_lossy(&o.stdout).contains("warnings.ron:22:14: warning: defender rule 4")
     );
     // A match run refuses a broken plan before anything runs.
     let o = Command::new(crab)
@@ -188,5 +294,5 @@ fn crab_check_prints_summaries_or_errors() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown_param.ron:18:20:"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown_param.ron:19:20:"));
 }

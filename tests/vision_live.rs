@@ -13,7 +13,7 @@ use glam::DVec2;
 use opencv::core::Mat;
 use tractor_crab::app::{ControlSystems, MatchSetup, add_match_plugins, headless_app};
 use tractor_crab::comms::SendInstructions;
-use tractor_crab::plan::{self, plugin::ActivePlan};
+use tractor_crab::plan::{self, reload::ActivePlan};
 use tractor_crab::protocol::Instruction;
 use tractor_crab::vision::VisionError;
 use tractor_crab::vision::plugin::{VisionInput, VisionPlugin, VisionStatus};

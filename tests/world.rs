@@ -100,13 +100,20 @@ fn entities_are_spawned_with_our_robots_on_their_links() {
     assert!(ours.contains(&(PlateColor::Green, tractor_crab::protocol::Address::Defender)));
     assert!(ours.contains(&(PlateColor::Pink, tractor_crab::protocol::Address::Attacker)));
     let goals: Vec<_> = world.query::<&Goal>().iter(world).copied().collect();
+    let pitch = Pitch::built_in(0).unwrap();
+    let half = pitch.spec.length / 2.0;
+    // Each goal carries its mouth: centre on its goal line, the pitch's width.
     assert!(goals.contains(&Goal {
         side: Side::Left,
-        ours: true
+        ours: true,
+        centre: DVec2::new(-half, 0.0),
+        mouth: pitch.spec.goal_mouth,
     }));
     assert!(goals.contains(&Goal {
         side: Side::Right,
-        ours: false
+        ours: false,
+        centre: DVec2::new(half, 0.0),
+        mouth: pitch.spec.goal_mouth,
     }));
 }
 

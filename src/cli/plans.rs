@@ -1,4 +1,4 @@
-//! `crab check` and `crab explain`: plans checked, and one decision explained.
+//! `crab check` and `crab explain`: plans checked, and one decision explained by the planner's own systems.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,7 +7,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 
 use super::PlanRef;
-use crate::plan::decide::{self, Decision, Memory};
+use crate::plan::decision::{Explanation, LastDecision};
 use crate::plan::scene::Scene;
 
 /// Arguments of `crab check`.
@@ -31,21 +31,28 @@ pub fn check(args: &CheckArgs) -> Result<ExitCode> {
         match crate::plan::load(path) {
             Ok((compiled, warnings)) => {
                 for w in &warnings {
-                    println!(
-                        "{}:{}:{}: warning: {}",
-                        path.display(),
-                        w.line,
-                        w.column,
-                        w.message
-                    );
+                    println!("{w}");
                 }
+                let roles: Vec<String> = compiled
+                    .roles
+                    .iter()
+                    .map(|r| format!("{} {} rules", r.name, r.rules.len()))
+                    .collect();
+                let extends = if compiled.file_names.len() > 1 {
+                    format!(
+                        " (with {})",
+                        compiled.file_names[..compiled.file_names.len() - 1].join(", ")
+                    )
+                } else {
+                    String::new()
+                };
                 println!(
-                    "{}: ok: {} params; defender {} rules, attacker {} rules; {} goals; {} warnings",
+                    "{}{extends}: ok: {} params; {}; {} goals; {} interrupts; {} warnings",
                     path.display(),
                     compiled.params.len(),
-                    compiled.defender.len(),
-                    compiled.attacker.len(),
+                    roles.join(", "),
                     compiled.goals.len(),
+                    compiled.interrupts.len(),
                     warnings.len()
                 );
             }
@@ -91,11 +98,15 @@ pub fn explain(args: &ExplainArgs) -> Result<ExitCode> {
     let (plan, _) = crate::plan::load(&path)?;
     let scene = Scene::load(&args.scene)?;
     let pitch = crate::world::Pitch::built_in(0)?;
-    let decisions: Vec<Decision> = scene
-        .facts(pitch.spec.length, &crate::world::WorldParams::default())
-        .into_iter()
-        .map(|(role, facts)| decide::decide(&plan, role, &facts, &mut Memory::new(&plan)))
-        .collect();
+    let decisions: Vec<LastDecision> = crate::plan::explain::explain_scene(
+        &plan,
+        &scene,
+        &pitch,
+        &crate::world::WorldParams::default(),
+    )
+    .into_iter()
+    .map(|(_, d)| d)
+    .collect();
     if decisions.is_empty() {
         bail!(
             "{}: none of our robots ({:?}) is in the scene",
@@ -104,21 +115,24 @@ pub fn explain(args: &ExplainArgs) -> Result<ExitCode> {
         );
     }
     if args.json {
-        let list: Vec<_> = decisions.iter().map(|d| &d.explanation).collect();
+        let list: Vec<_> = decisions
+            .iter()
+            .filter_map(|d| d.explanation.as_ref())
+            .collect();
         println!("{}", serde_json::to_string(&list)?);
     } else {
-        for d in &decisions {
-            print!("{}", render(&d.explanation, &path.display().to_string()));
+        for e in decisions.iter().filter_map(|d| d.explanation.as_ref()) {
+            print!("{}", render(e));
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// The text form of an explanation.
-pub fn render(e: &decide::Explanation, plan: &str) -> String {
+pub fn render(e: &Explanation) -> String {
     let mut out = format!(
-        "{:?}: goal {} (rule {}, {plan} line {})\n",
-        e.role, e.goal, e.rule, e.rule_line
+        "{}: goal {} (rule {}, {} line {})\n",
+        e.role, e.goal, e.rule, e.rule_file, e.rule_line
     );
     for c in &e.considered {
         match &c.failed {

@@ -18,12 +18,14 @@ use super::snapshot::{
 };
 use super::{ConsoleConfig, ConsoleError};
 use crate::comms::LinkStats;
-use crate::plan::plugin::{ActivePlan, Planner};
+use crate::plan::decision::{LastDecision, Memory};
+use crate::plan::reload::ActivePlan;
+use crate::plan::situation::Situation;
 use crate::schedule::ControlSystems;
 use crate::world::systems::OurColor;
 use crate::world::{
-    Ball, Controlled, Detections, Freshness, GameState, Heading, Pitch, Pose, Robot, SetGameState,
-    Sides, SwitchSides, Tracking, Velocity,
+    Ball, Controlled, Detections, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides,
+    SwitchSides, Tracking, Velocity,
 };
 
 /// A running console: where it listens, and its end of the channels.
@@ -141,10 +143,10 @@ impl Plugin for ConsolePlugin {
                 (
                     note_frames
                         .in_set(ControlSystems::Smooth)
-                        .before(crate::world::systems::smooth_detections),
+                        .before(crate::world::WorldSystems::Smooth),
                     note_actions
                         .in_set(ControlSystems::Act)
-                        .after(crate::plan::plugin::send_actions),
+                        .after(crate::plan::decision::PlanSystems::Send),
                 ),
             )
             .add_systems(PostUpdate, publish_snapshot.in_set(ControlSystems::Report));
@@ -244,12 +246,17 @@ pub fn publish_snapshot(
         &Heading,
         &Tracking,
         Option<&Controlled>,
-        Option<&Planner>,
+        Option<(&LastDecision, &Memory, &Situation)>,
     )>,
 ) {
     let Ok((bp, bv, bt)) = ball.single() else {
         return;
     };
+    // The defending point, as Assess wrote it, in the pitch frame.
+    let defend_point = robots
+        .iter()
+        .find_map(|(.., planner)| planner)
+        .map(|(.., situation)| sides.to_pitch(situation.defend_point).to_array());
     let robots = robots
         .iter()
         .map(|(r, p, v, h, t, c, planner)| RobotView {
@@ -258,26 +265,17 @@ pub fn publish_snapshot(
             tracked: tracked(p, v, t),
             heading_deg: h.pitch.to_degrees(),
             link: c.map(|c| c.link.to_string()),
-            decision: planner.and_then(|p| {
-                p.explanation.as_ref().map(|e| Decision {
-                    at: p.last_decision_at,
+            decision: planner.and_then(|(last, ..)| {
+                last.explanation.as_ref().map(|e| Decision {
+                    at: last.at,
                     explanation: e.clone(),
                 })
             }),
             catch_point: planner
-                .and_then(|p| p.memory.catch_point)
+                .and_then(|(_, memory, _)| memory.catch_point)
                 .map(|(point, _)| sides.to_pitch(point).to_array()),
         })
         .collect();
-    // The defending point, as the planner computes it, in the pitch frame.
-    let defend_point = plan.as_ref().map(|plan| {
-        let seen = matches!(bt.freshness, Freshness::Fresh | Freshness::Stale);
-        let ball = seen.then(|| (sides.to_team(bp.pitch), sides.to_team(bv.pitch)));
-        let goal = crate::plan::geometry::our_goal(pitch.spec.length);
-        sides
-            .to_pitch(crate::plan::facts::defend_point(&plan.plan, goal, ball))
-            .to_array()
-    });
     let plan = plan.map(|p| PlanView {
         path: p.path.as_ref().map(|p| p.display().to_string()),
         error: p.last_error.clone(),

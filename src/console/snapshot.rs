@@ -44,7 +44,7 @@ pub struct Decision {
     pub at: Option<f64>,
     /// The rule, goal, actions considered and instructions.
     #[serde(flatten)]
-    pub explanation: crate::plan::decide::Explanation,
+    pub explanation: crate::plan::decision::Explanation,
 }
 
 /// The plan in use.

@@ -1,86 +1,27 @@
-//! Compiling a plan file: resolve names, check units and coverage, build the runtime plan.
+//! Compiling a plan: its files merged, names resolved, units and coverage checked, every value typed.
 //!
-//! Every error names `file:line:column` and, for a misspelt name, the
-//! nearest known one. A plan that does not compile is never half-applied.
-//! Warnings (unreachable rules, goals whose steps can all be inapplicable at
-//! once, goals no rule chooses) do not stop it.
+//! Every error names `file:line:column` (in the file that has the fault,
+//! extended files included) and, for a misspelt name, the nearest known
+//! one. Every param a precondition, interrupt, action or the timing reads is
+//! resolved here into the compiled [`Plan`]; nothing reads a param by name
+//! at run time. A plan that does not compile is never half-applied.
+//! Warnings (unreachable rules, goals whose steps can all be inapplicable,
+//! goals no rule chooses) do not stop it. The work is linear in the plan's
+//! size ([`super::files`], [`super::logic`]).
+
+use std::any::TypeId;
+use std::path::PathBuf;
 
 use indexmap::IndexMap;
 
+use super::files::PlanFile;
 use super::logic::{self, Cond};
-use super::spec::{ActionSpec, Arg, CondSpec, PlanSpec, Quantity, RuleSpec};
+use super::params::{Beliefs, Timing};
+use super::resolve::{Ctx, From, kind_of, merge};
+use super::spec::{InterruptSpec, RuleSpec, StepSpec};
+use super::vocabulary::{Kind, MAX_ARGS, Vocabulary};
 use crate::assets::AssetError;
-
-/// What an argument or param measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// mm.
-    Length,
-    /// Degrees in the file, radians at run time.
-    Angle,
-    /// Seconds.
-    Time,
-    /// mm/s.
-    Speed,
-    /// A plain number.
-    Count,
-}
-
-impl Kind {
-    fn of(q: Quantity) -> (Kind, f64) {
-        match q {
-            Quantity::Mm(v) => (Kind::Length, v),
-            Quantity::Deg(v) => (Kind::Angle, v.to_radians()),
-            Quantity::S(v) => (Kind::Time, v),
-            Quantity::MmPerS(v) => (Kind::Speed, v),
-            Quantity::Count(v) => (Kind::Count, v),
-        }
-    }
-
-    fn unit(self) -> &'static str {
-        match self {
-            Kind::Length => "a length (Mm)",
-            Kind::Angle => "an angle (Deg)",
-            Kind::Time => "a time (S)",
-            Kind::Speed => "a speed (MmPerS)",
-            Kind::Count => "a number (Count)",
-        }
-    }
-}
-
-/// The params each action reads, with their kinds.
-pub fn action_params(action: ActionSpec) -> &'static [(&'static str, Kind)] {
-    use ActionSpec::*;
-    use Kind::*;
-    match action {
-        GrabBall | OpenGrabbers | Hold | Brake => &[],
-        FollowBall | FollowBallOnGoalLine => &[("follow_distance", Length)],
-        GoToDefendPoint | RotateToDefendPoint => {
-            &[("defend_radius", Length), ("defend_reached", Length)]
-        }
-        FaceBall => &[("facing_ball", Angle)],
-        Wiggle => &[("defend_radius", Length), ("wiggle_amplitude", Length)],
-        GoToStaticBall | TurnToCatchPoint => {
-            &[("catch_distance", Length), ("rotation_threshold", Angle)]
-        }
-        PassAction => &[
-            ("pass_ray_length", Length),
-            ("pass_clearance", Length),
-            ("pass_margin", Length),
-        ],
-        Shoot | KickForward => &[("kick_time", Time)],
-    }
-}
-
-/// The params every plan needs (timing and the rotation threshold's growth).
-pub const COMMON_PARAMS: [(&str, Kind); 6] = [
-    ("first_decision", Kind::Time),
-    ("default_delay", Kind::Time),
-    ("replan_limit", Kind::Time),
-    ("rotation_threshold", Kind::Angle),
-    ("rotation_threshold_step", Kind::Angle),
-    ("rotation_threshold_max", Kind::Angle),
-];
+use crate::protocol::Address;
 
 /// A goal-selection rule, compiled.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,8 +30,21 @@ pub struct Rule {
     pub when: Cond,
     /// The index of its goal in [`Plan::goals`].
     pub goal: usize,
-    /// Its line in the file, for explanations.
+    /// Its line, in the file [`Rule::file`] of [`Plan::files`].
     pub line: usize,
+    /// Its file.
+    pub file: usize,
+}
+
+/// An action's arguments in run-time units, in the order of its definition.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Args(pub [f64; MAX_ARGS]);
+
+impl std::ops::Index<usize> for Args {
+    type Output = f64;
+    fn index(&self, i: usize) -> &f64 {
+        &self.0[i]
+    }
 }
 
 /// One step of a goal, compiled.
@@ -98,8 +52,12 @@ pub struct Rule {
 pub struct Step {
     /// When it applies.
     pub when: Cond,
-    /// What to do.
-    pub action: ActionSpec,
+    /// The action's name.
+    pub action: &'static str,
+    /// The Rust type whose system runs it.
+    pub kind: TypeId,
+    /// Its arguments.
+    pub args: Args,
 }
 
 /// A goal, compiled.
@@ -111,32 +69,78 @@ pub struct Goal {
     pub steps: Vec<Step>,
 }
 
+/// A role: its name and its rules.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Role {
+    /// Its name, e.g. `defender`.
+    pub name: String,
+    /// Its rules, first match wins.
+    pub rules: Vec<Rule>,
+}
+
+/// An interrupt, compiled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interrupt {
+    /// When it fires.
+    pub when: Cond,
+    /// It fires only this long after the robot's last decision, s.
+    pub at_most_every: f64,
+    /// The roles (indices into [`Plan::roles`]) it applies to; `None`: all.
+    pub roles: Option<Vec<usize>>,
+}
+
+impl Interrupt {
+    /// Whether it applies to a role.
+    pub fn applies_to(&self, role: usize) -> bool {
+        self.roles.as_ref().is_none_or(|r| r.contains(&role))
+    }
+}
+
 /// A plan ready to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
-    /// Where it came from.
+    /// Where it came from (the last file of its chain).
     pub origin: String,
-    /// Params in run-time units (mm, radians, seconds, mm/s).
-    pub params: IndexMap<String, f64>,
-    /// The defender's rules.
-    pub defender: Vec<Rule>,
-    /// The attacker's rules.
-    pub attacker: Vec<Rule>,
+    /// Every file it was read from, base first (hot reload watches them).
+    pub files: Vec<PathBuf>,
+    /// The files' names, base first, for explanations.
+    pub file_names: Vec<String>,
+    /// The params, in run-time units (mm, radians, seconds, mm/s), as merged.
+    pub params: IndexMap<String, (Kind, f64)>,
+    /// The delay model, stale braking and the rotation threshold.
+    pub timing: Timing,
+    /// What Assess believes.
+    pub beliefs: Beliefs,
+    /// The roles.
+    pub roles: Vec<Role>,
+    /// Which role (index into `roles`) each robot plays.
+    pub robots: Vec<(Address, usize)>,
     /// The goals.
     pub goals: Vec<Goal>,
+    /// The interrupts.
+    pub interrupts: Vec<Interrupt>,
 }
 
 impl Plan {
-    /// A param's value (the compiler checked that every param an action or
-    /// the timing needs exists).
-    pub fn param(&self, name: &str) -> f64 {
-        self.params.get(name).copied().unwrap_or(0.0)
+    /// The role a robot plays, if any.
+    pub fn role_of(&self, robot: Address) -> Option<usize> {
+        self.robots
+            .iter()
+            .find(|(a, _)| *a == robot)
+            .map(|(_, r)| *r)
+    }
+
+    /// A role by name.
+    pub fn role(&self, name: &str) -> Option<&Role> {
+        self.roles.iter().find(|r| r.name == name)
     }
 }
 
 /// A warning with its position.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Warning {
+    /// The file.
+    pub file: String,
     /// Line, from 1.
     pub line: usize,
     /// Column, from 1.
@@ -145,337 +149,341 @@ pub struct Warning {
     pub message: String,
 }
 
-/// Where things are in the source, for messages.
-struct Source<'a> {
-    text: &'a str,
-    origin: &'a str,
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}: warning: {}",
+            self.file, self.line, self.column, self.message
+        )
+    }
 }
 
-impl Source<'_> {
-    fn position(&self, offset: usize) -> (usize, usize) {
-        let before = &self.text[..offset.min(self.text.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (line, column)
-    }
-
-    /// The offset of the `nth` occurrence (from 0) of `needle` as a whole
-    /// word at or after `from`, or of the section start when not found.
-    fn find(&self, needle: &str, from: usize, nth: usize) -> usize {
-        let mut seen = 0;
-        let mut at = from;
-        while let Some(i) = self.text.get(at..).and_then(|t| t.find(needle)) {
-            let start = at + i;
-            let end = start + needle.len();
-            let word = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
-            let clean = !word(self.text[..start].chars().next_back())
-                && !word(self.text[end..].chars().next());
-            let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
-            let in_comment = self.text[line_start..start].contains("//");
-            if clean && !in_comment {
-                if seen == nth {
-                    return start;
-                }
-                seen += 1;
+/// Compile a plan's files (base first, as [`super::files::chain`] returns them).
+pub fn compile_files(
+    files: &[PlanFile],
+    vocabulary: &Vocabulary,
+) -> Result<(Plan, Vec<Warning>), AssetError> {
+    let last = files.len() - 1;
+    let mut ctx = Ctx {
+        files,
+        params: IndexMap::new(),
+    };
+    for (file, f) in files.iter().enumerate() {
+        for (name, q) in &f.spec.params {
+            let (kind, value) = kind_of(*q);
+            if !value.is_finite() {
+                return Err(ctx.error(
+                    file,
+                    f.spans.params[name],
+                    format!("param `{name}` is not a number"),
+                ));
             }
-            at = end;
-        }
-        from
-    }
-
-    fn error(&self, offset: usize, reason: String) -> AssetError {
-        let (line, column) = self.position(offset);
-        AssetError::Parse {
-            path: self.origin.to_string(),
-            line,
-            column,
-            reason,
+            ctx.params.insert(name.as_str(), (kind, value, file));
         }
     }
+    let params_at = files[last].spans.section("params");
+    let mut timing = [0.0; 18];
+    for (slot, (name, kind)) in timing.iter_mut().zip(Timing::PARAMS) {
+        *slot = ctx.need(name, kind, last, params_at, "the planner's timing")?;
+    }
+    let mut beliefs = [0.0; 7];
+    for (slot, (name, kind)) in beliefs.iter_mut().zip(Beliefs::PARAMS) {
+        *slot = ctx.need(name, kind, last, params_at, "the planner's beliefs")?;
+    }
 
-    fn warning(&self, offset: usize, message: String) -> Warning {
-        let (line, column) = self.position(offset);
+    let goal_specs = merge(files, |f| &f.spec.goals);
+    let names: Vec<&str> = goal_specs.keys().map(String::as_str).collect();
+    let mut goals = Vec::with_capacity(goal_specs.len());
+    for (name, from) in &goal_specs {
+        goals.push(compile_goal(&ctx, vocabulary, name, from)?);
+    }
+
+    let role_specs = merge(files, |f| &f.spec.roles);
+    let role_names: Vec<&str> = role_specs.keys().map(String::as_str).collect();
+    let mut roles = Vec::with_capacity(role_specs.len());
+    for (name, from) in &role_specs {
+        roles.push(compile_role(&ctx, &names, name, from)?);
+    }
+
+    let robot_specs = merge(files, |f| &f.spec.robots);
+    let mut robots = Vec::new();
+    for (digit, from) in &robot_specs {
+        let spans = &files[from.file].spans;
+        let at = ctx.find(
+            from.file,
+            &format!("\"{}\"", from.value),
+            spans.section("robots"),
+        );
+        let address = match digit {
+            1 => Address::Defender,
+            2 => Address::Attacker,
+            _ => {
+                return Err(ctx.error(
+                    from.file,
+                    spans.section("robots"),
+                    format!("robots: `{digit}` is not a robot's radio target; use 1 or 2"),
+                ));
+            }
+        };
+        let Some(role) = role_names.iter().position(|r| r == from.value) else {
+            let hint = crate::suggest::nearest(from.value, &role_names)
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            return Err(ctx.error(
+                from.file,
+                at,
+                format!("robot {digit} plays unknown role `{}`{hint}", from.value),
+            ));
+        };
+        robots.push((address, role));
+    }
+    for (r, (name, from)) in role_specs.iter().enumerate() {
+        if !robots.iter().any(|(_, role)| *role == r) {
+            return Err(ctx.error(
+                from.file,
+                files[from.file].spans.roles[name].0,
+                format!(
+                    "role `{name}` is played by no robot; add it to `robots`, e.g. robots: {{ 1: \"{name}\" }}"
+                ),
+            ));
+        }
+    }
+
+    let interrupts = match files
+        .iter()
+        .enumerate()
+        .rev()
+        .find(|(_, f)| f.spec.interrupts.is_some())
+    {
+        Some((file, f)) => f
+            .spec
+            .interrupts
+            .iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, spec)| compile_interrupt(&ctx, &role_names, file, i, spec))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => Vec::new(),
+    };
+
+    let plan = Plan {
+        origin: files[last].source.origin.clone(),
+        files: files.iter().filter_map(|f| f.path.clone()).collect(),
+        file_names: files.iter().map(|f| f.source.origin.clone()).collect(),
+        params: ctx
+            .params
+            .iter()
+            .map(|(n, (k, v, _))| (n.to_string(), (*k, *v)))
+            .collect(),
+        timing: Timing::from_values(timing),
+        beliefs: Beliefs::from_values(beliefs),
+        roles,
+        robots,
+        goals,
+        interrupts,
+    };
+    let warnings = check(&ctx, &plan, &role_specs, &goal_specs)?;
+    Ok((plan, warnings))
+}
+
+fn compile_goal(
+    ctx: &Ctx<'_>,
+    vocabulary: &Vocabulary,
+    name: &str,
+    from: &From<'_, Vec<StepSpec>>,
+) -> Result<Goal, AssetError> {
+    let (file, spans) = (from.file, &ctx.files[from.file].spans.goals[name].1);
+    let mut steps = Vec::with_capacity(from.value.len());
+    for (i, (step, &(when_at, action_at))) in from.value.iter().zip(spans).enumerate() {
+        let user = format!("goal `{name}` step {}", i + 1);
+        let when = ctx.resolve(&step.when, file, when_at, &user)?;
+        let call = &step.action;
+        let at = ctx.find(file, &call.name, action_at);
+        let Some(entry) = vocabulary.find(&call.name) else {
+            let hint = crate::suggest::nearest(&call.name, &vocabulary.names())
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            return Err(ctx.error(
+                file,
+                at,
+                format!("{user}: unknown action `{}`{hint}", call.name),
+            ));
+        };
+        let def = entry.def;
+        for written in call.args.keys() {
+            if !def.args.iter().any(|a| a.name == written) {
+                let known: Vec<&str> = def.args.iter().map(|a| a.name).collect();
+                let hint = match crate::suggest::nearest(written, &known) {
+                    Some(n) => format!("; did you mean `{n}`?"),
+                    None if known.is_empty() => format!("; {} takes none", def.name),
+                    None => format!("; it takes {}", known.join(", ")),
+                };
+                return Err(ctx.error(
+                    file,
+                    ctx.find(file, written, at),
+                    format!("{user}: {} has no argument `{written}`{hint}", def.name),
+                ));
+            }
+        }
+        let mut args = Args::default();
+        for (slot, a) in args.0.iter_mut().zip(def.args) {
+            let who = format!("{user}: {}", def.name);
+            *slot = match call.args.get(a.name) {
+                Some(arg) => ctx.arg(
+                    arg,
+                    a.kind,
+                    file,
+                    ctx.find(file, a.name, at),
+                    &format!("{who} argument `{}`", a.name),
+                )?,
+                None => ctx.need(a.name, a.kind, file, at, &who)?,
+            };
+        }
+        steps.push(Step {
+            when,
+            action: def.name,
+            kind: entry.kind,
+            args,
+        });
+    }
+    Ok(Goal {
+        name: name.to_string(),
+        steps,
+    })
+}
+
+fn compile_role(
+    ctx: &Ctx<'_>,
+    goals: &[&str],
+    name: &str,
+    from: &From<'_, Vec<RuleSpec>>,
+) -> Result<Role, AssetError> {
+    let file = from.file;
+    let spans = &ctx.files[file].spans.roles[name].1;
+    let mut rules = Vec::with_capacity(from.value.len());
+    for (i, (rule, &at)) in from.value.iter().zip(spans).enumerate() {
+        let user = format!("{name} rule {}", i + 1);
+        let goal = goals.iter().position(|g| *g == rule.goal).ok_or_else(|| {
+            let hint = crate::suggest::nearest(&rule.goal, goals)
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            ctx.error(
+                file,
+                ctx.find(file, &format!("\"{}\"", rule.goal), at),
+                format!("{user}: unknown goal `{}`{hint}", rule.goal),
+            )
+        })?;
+        rules.push(Rule {
+            when: ctx.resolve(&rule.when, file, at, &user)?,
+            goal,
+            line: ctx.files[file].source.position(at).0,
+            file,
+        });
+    }
+    Ok(Role {
+        name: name.to_string(),
+        rules,
+    })
+}
+
+fn compile_interrupt(
+    ctx: &Ctx<'_>,
+    roles: &[&str],
+    file: usize,
+    i: usize,
+    spec: &InterruptSpec,
+) -> Result<Interrupt, AssetError> {
+    let at = ctx.files[file].spans.interrupts[i];
+    let user = format!("interrupt {}", i + 1);
+    let every_at = ctx.find(file, "at_most_every", at);
+    let at_most_every = ctx.arg(
+        &spec.at_most_every,
+        Kind::Time,
+        file,
+        every_at,
+        &format!("{user}: at_most_every"),
+    )?;
+    let roles = match &spec.roles {
+        None => None,
+        Some(names) => Some(
+            names
+                .iter()
+                .map(|n| {
+                    roles.iter().position(|r| r == n).ok_or_else(|| {
+                        ctx.error(
+                            file,
+                            ctx.find(file, &format!("\"{n}\""), at),
+                            format!("{user}: unknown role `{n}`"),
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+    };
+    Ok(Interrupt {
+        when: ctx.resolve(&spec.when, file, at, &user)?,
+        at_most_every,
+        roles,
+    })
+}
+
+/// Coverage (an error) and the warnings.
+fn check(
+    ctx: &Ctx<'_>,
+    plan: &Plan,
+    roles: &IndexMap<String, From<'_, Vec<RuleSpec>>>,
+    goals: &IndexMap<String, From<'_, Vec<StepSpec>>>,
+) -> Result<Vec<Warning>, AssetError> {
+    let warning = |file: usize, at: usize, message: String| {
+        let (line, column) = ctx.files[file].source.position(at);
         Warning {
+            file: ctx.files[file].source.origin.clone(),
             line,
             column,
             message,
         }
-    }
-}
-
-/// Parse and compile plan text; `origin` names it in messages.
-pub fn compile(text: &str, origin: &str) -> Result<(Plan, Vec<Warning>), AssetError> {
-    let spec: PlanSpec = crate::assets::parse_ron(text, origin)?;
-    let src = Source { text, origin };
-    let params_at = src.find("params", 0, 0);
-    let mut params = IndexMap::new();
-    let mut kinds = IndexMap::new();
-    for (name, q) in &spec.params {
-        let (kind, value) = Kind::of(*q);
-        if !value.is_finite() {
-            return Err(src.error(
-                src.find(&format!("\"{name}\""), params_at, 0),
-                format!("param `{name}` is not a number"),
-            ));
-        }
-        params.insert(name.clone(), value);
-        kinds.insert(name.clone(), kind);
-    }
-    let names: Vec<&str> = spec.goals.keys().map(String::as_str).collect();
-    let mut counter = Counter::default();
-    let mut compile_rules = |role: &str, rules: &[RuleSpec]| -> Result<Vec<Rule>, AssetError> {
-        let section = src.find(role, 0, 0);
-        let mut out = Vec::new();
-        for (i, rule) in rules.iter().enumerate() {
-            let goal = names.iter().position(|n| *n == rule.goal).ok_or_else(|| {
-                let at = src.find(&format!("\"{}\"", rule.goal), section, 0);
-                let hint = crate::suggest::nearest(&rule.goal, &names)
-                    .map(|n| format!("; did you mean `{n}`?"))
-                    .unwrap_or_default();
-                src.error(
-                    at,
-                    format!("{role} rule {}: unknown goal `{}`{hint}", i + 1, rule.goal),
-                )
-            })?;
-            let at = src.find("when", section, i);
-            let when = resolve(&rule.when, &kinds, &params, &src, section, &mut counter)?;
-            out.push(Rule {
-                when,
-                goal,
-                line: src.position(at).0,
-            });
-        }
-        Ok(out)
-    };
-    let defender = compile_rules("defender", &spec.roles.defender)?;
-    let attacker = compile_rules("attacker", &spec.roles.attacker)?;
-    let mut goals = Vec::new();
-    for (name, steps) in &spec.goals {
-        let section = src.find(&format!("\"{name}\""), src.find("goals", 0, 0), 0);
-        let mut compiled = Vec::new();
-        for step in steps {
-            let when = resolve(&step.when, &kinds, &params, &src, section, &mut counter)?;
-            for (param, kind) in action_params(step.action) {
-                need(
-                    param,
-                    *kind,
-                    &kinds,
-                    &src,
-                    src.find(&format!("{:?}", step.action), section, 0),
-                    &format!("{:?}", step.action),
-                )?;
-            }
-            compiled.push(super::compile::Step {
-                when,
-                action: step.action,
-            });
-        }
-        goals.push(Goal {
-            name: name.clone(),
-            steps: compiled,
-        });
-    }
-    for (param, kind) in COMMON_PARAMS {
-        need(param, kind, &kinds, &src, params_at, "the planner's timing")?;
-    }
-    let plan = Plan {
-        origin: origin.to_string(),
-        params,
-        defender,
-        attacker,
-        goals,
     };
     let mut warnings = Vec::new();
-    for (role, rules) in [("defender", &plan.defender), ("attacker", &plan.attacker)] {
-        let section = src.find(role, 0, 0);
-        let conds: Vec<&Cond> = rules.iter().map(|r| &r.when).collect();
+    for (role, (name, from)) in plan.roles.iter().zip(roles) {
+        let spans = &ctx.files[from.file].spans.roles[name];
+        let conds: Vec<&Cond> = role.rules.iter().map(|r| &r.when).collect();
         if let Some(state) = logic::uncovered_state(&conds) {
-            return Err(src.error(
-                section,
-                format!("{role}: no rule applies in game state {state:?}; add one, e.g. (when: GameState({state:?}), goal: ...)"),
+            return Err(ctx.error(
+                from.file,
+                spans.0,
+                format!("{name}: no rule applies in game state {state:?}; add one, e.g. (when: GameState({state:?}), goal: ...)"),
             ));
         }
         for j in logic::unreachable(&conds) {
-            warnings.push(src.warning(
-                src.find("when", section, j),
+            warnings.push(warning(
+                from.file,
+                spans.1[j],
                 format!(
-                    "{role} rule {} can never be chosen: earlier rules always apply first",
+                    "{name} rule {} can never be chosen: earlier rules always apply first",
                     j + 1
                 ),
             ));
         }
     }
-    for (g, goal) in plan.goals.iter().enumerate() {
-        let at = src.find(&format!("\"{}\"", goal.name), src.find("goals", 0, 0), 0);
+    for (g, (goal, (name, from))) in plan.goals.iter().zip(goals).enumerate() {
+        let at = ctx.files[from.file].spans.goals[name].0;
         let conds: Vec<&Cond> = goal.steps.iter().map(|s| &s.when).collect();
         if logic::can_all_fail(&conds) {
-            warnings.push(src.warning(at, format!("goal `{}`: all its actions can be inapplicable at once (then the robot does nothing)", goal.name)));
+            warnings.push(warning(from.file, at, format!("goal `{name}`: all its actions can be inapplicable at once (then the robot does nothing)")));
         }
-        let chosen = plan
-            .defender
+        if !plan
+            .roles
             .iter()
-            .chain(&plan.attacker)
-            .any(|r| r.goal == g);
-        if !chosen {
-            warnings.push(src.warning(at, format!("goal `{}` is chosen by no rule", goal.name)));
+            .flat_map(|r| &r.rules)
+            .any(|r| r.goal == g)
+        {
+            warnings.push(warning(
+                from.file,
+                at,
+                format!("goal `{name}` is chosen by no rule"),
+            ));
         }
     }
-    Ok((plan, warnings))
-}
-
-/// Occurrences of each precondition name seen so far per section, to find
-/// the one an error is about.
-#[derive(Default)]
-struct Counter(std::collections::HashMap<(usize, String), usize>);
-
-impl Counter {
-    fn next(&mut self, section: usize, name: &str) -> usize {
-        let n = self.0.entry((section, name.to_string())).or_insert(0);
-        *n += 1;
-        *n - 1
-    }
-}
-
-fn need(
-    param: &str,
-    kind: Kind,
-    kinds: &IndexMap<String, Kind>,
-    src: &Source<'_>,
-    at: usize,
-    user: &str,
-) -> Result<(), AssetError> {
-    match kinds.get(param) {
-        Some(k) if *k == kind => Ok(()),
-        Some(k) => Err(src.error(
-            at,
-            format!(
-                "param `{param}` (used by {user}) must be {}, not {}",
-                kind.unit(),
-                k.unit()
-            ),
-        )),
-        None => Err(src.error(
-            at,
-            format!(
-                "{user} needs param `{param}`, {}; add it to `params`",
-                kind.unit()
-            ),
-        )),
-    }
-}
-
-/// The kind each precondition's argument must be.
-fn arg_kind(cond: &CondSpec) -> Option<(&'static str, Kind, &Arg)> {
-    Some(match cond {
-        CondSpec::NearKickedBall(a) => ("NearKickedBall", Kind::Length, a),
-        CondSpec::FacingDefendPoint(a) => ("FacingDefendPoint", Kind::Angle, a),
-        CondSpec::FarFromDefendPoint(a) => ("FarFromDefendPoint", Kind::Length, a),
-        CondSpec::FacingBall(a) => ("FacingBall", Kind::Angle, a),
-        CondSpec::BallStatic(a) => ("BallStatic", Kind::Speed, a),
-        CondSpec::BallNearOurGoal(a) => ("BallNearOurGoal", Kind::Length, a),
-        CondSpec::BallHeadingToOurGoal(a) => ("BallHeadingToOurGoal", Kind::Angle, a),
-        _ => return None,
-    })
-}
-
-/// The params a precondition reads besides its argument.
-fn cond_params(cond: &CondSpec) -> (&'static str, &'static [(&'static str, Kind)]) {
-    match cond {
-        CondSpec::CanCatchBall => (
-            "CanCatchBall",
-            &[
-                ("catch_zone_length", Kind::Length),
-                ("catch_zone_width", Kind::Length),
-            ],
-        ),
-        CondSpec::NearKickedBall(_) => ("NearKickedBall", &[("ball_static", Kind::Speed)]),
-        CondSpec::BallHeadingToOurGoal(_) => {
-            ("BallHeadingToOurGoal", &[("ball_static", Kind::Speed)])
-        }
-        CondSpec::FacingDefendPoint(_) => ("FacingDefendPoint", &[("defend_radius", Kind::Length)]),
-        CondSpec::FarFromDefendPoint(_) => {
-            ("FarFromDefendPoint", &[("defend_radius", Kind::Length)])
-        }
-        _ => ("", &[]),
-    }
-}
-
-fn resolve(
-    cond: &CondSpec,
-    kinds: &IndexMap<String, Kind>,
-    params: &IndexMap<String, f64>,
-    src: &Source<'_>,
-    section: usize,
-    counter: &mut Counter,
-) -> Result<Cond, AssetError> {
-    use logic::Atom;
-    let (name, needed) = cond_params(cond);
-    if !needed.is_empty() {
-        // Found without counting: the argument check below counts this occurrence.
-        let at = src.find(name, section, 0);
-        for (param, kind) in needed {
-            need(param, *kind, kinds, src, at, name)?;
-        }
-    }
-    let mut go = |c: &CondSpec| resolve(c, kinds, params, src, section, counter);
-    Ok(match cond {
-        CondSpec::Always => Cond::Always,
-        CondSpec::Not(inner) => Cond::Not(Box::new(go(inner)?)),
-        CondSpec::All(list) => Cond::All(list.iter().map(&mut go).collect::<Result<_, _>>()?),
-        CondSpec::Any(list) => Cond::Any(list.iter().map(&mut go).collect::<Result<_, _>>()?),
-        CondSpec::GameState(s) => Cond::GameState(*s),
-        CondSpec::CanCatchBall => Cond::Atom(Atom::CanCatchBall),
-        CondSpec::GrabbersOpen => Cond::Atom(Atom::GrabbersOpen),
-        CondSpec::HasBall => Cond::Atom(Atom::HasBall),
-        CondSpec::FastestToBall => Cond::Atom(Atom::FastestToBall),
-        CondSpec::BallInOurHalf => Cond::Atom(Atom::BallInOurHalf),
-        CondSpec::BallSeen => Cond::Atom(Atom::BallSeen),
-        other => {
-            let Some((name, kind, arg)) = arg_kind(other) else {
-                unreachable!("every precondition without an argument is matched above")
-            };
-            let at = src.find(name, section, counter.next(section, name));
-            let value = match arg {
-                Arg::Param(p) => match (kinds.get(p), params.get(p)) {
-                    (Some(k), Some(v)) if *k == kind => *v,
-                    (Some(k), _) => {
-                        return Err(src.error(
-                            at,
-                            format!(
-                                "{name} takes {}, but param `{p}` is {}",
-                                kind.unit(),
-                                k.unit()
-                            ),
-                        ));
-                    }
-                    _ => {
-                        let known: Vec<&str> = kinds.keys().map(String::as_str).collect();
-                        let hint = crate::suggest::nearest(p, &known)
-                            .map(|n| format!("; did you mean `{n}`?"))
-                            .unwrap_or_default();
-                        return Err(src.error(at, format!("{name}: unknown param `{p}`{hint}")));
-                    }
-                },
-                Arg::Value(q) => {
-                    let (k, v) = Kind::of(*q);
-                    if k != kind {
-                        return Err(src.error(
-                            at,
-                            format!("{name} takes {}, not {}", kind.unit(), k.unit()),
-                        ));
-                    }
-                    v
-                }
-            };
-            Cond::Atom(match other {
-                CondSpec::NearKickedBall(_) => Atom::NearKickedBall(value),
-                CondSpec::FacingDefendPoint(_) => Atom::FacingDefendPoint(value),
-                CondSpec::FarFromDefendPoint(_) => Atom::FarFromDefendPoint(value),
-                CondSpec::FacingBall(_) => Atom::FacingBall(value),
-                CondSpec::BallStatic(_) => Atom::BallStatic(value),
-                CondSpec::BallNearOurGoal(_) => Atom::BallNearOurGoal(value),
-                _ => Atom::BallHeadingToOurGoal(value),
-            })
-        }
-    })
+    Ok(warnings)
 }

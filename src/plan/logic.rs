@@ -5,7 +5,9 @@
 //! game state" and "this rule can never be chosen" are exact for
 //! independent atoms. Atoms that the world ties together (holding the ball
 //! and closed grabbers, say) are treated as independent, which errs on the
-//! side of warning.
+//! side of warning. Each case is judged by the first condition that holds
+//! in it, so the work grows linearly with the list; past [`MAX_WORK`]
+//! evaluations the checks are skipped.
 
 use super::spec::GameStateSpec;
 
@@ -38,6 +40,8 @@ pub enum Atom {
     BallInOurHalf,
     /// The ball has been seen recently.
     BallSeen,
+    /// The ball is within this many mm of the robot.
+    BallWithin(f64),
 }
 
 /// A compiled precondition.
@@ -83,16 +87,32 @@ impl Cond {
 /// Beyond this many distinct atoms the checks are skipped (2^n cases).
 const MAX_ATOMS: usize = 14;
 
-/// Every (game state, atom truth assignment) case of a list of conditions.
-fn cases<'a>(conds: &[&'a Cond]) -> Option<(Vec<&'a Atom>, u32)> {
-    let mut atoms = Vec::new();
+/// Beyond this many condition evaluations the checks are skipped.
+pub const MAX_WORK: usize = 20_000_000;
+
+/// For every (game state, atom truth) case of a list of conditions, the
+/// index of the first that holds (`None`: none holds); `None` overall when
+/// the list is too big to check.
+fn first_holding(conds: &[&Cond]) -> Option<Vec<Option<usize>>> {
+    let mut atoms: Vec<&Atom> = Vec::new();
     for c in conds {
         c.atoms(&mut atoms);
+        if atoms.len() > MAX_ATOMS {
+            return None;
+        }
     }
-    (atoms.len() <= MAX_ATOMS).then(|| {
-        let n = atoms.len() as u32;
-        (atoms, n)
-    })
+    let n = atoms.len() as u32;
+    let cases = GameStateSpec::ALL.len() << n;
+    if cases.saturating_mul(conds.len().max(1)) > MAX_WORK {
+        return None;
+    }
+    let mut out = Vec::with_capacity(cases);
+    for state in GameStateSpec::ALL {
+        for bits in 0..1u32 << n {
+            out.push(conds.iter().position(|c| eval_case(c, state, &atoms, bits)));
+        }
+    }
+    Some(out)
 }
 
 fn eval_case(cond: &Cond, state: GameStateSpec, atoms: &[&Atom], bits: u32) -> bool {
@@ -106,37 +126,30 @@ fn eval_case(cond: &Cond, state: GameStateSpec, atoms: &[&Atom], bits: u32) -> b
 
 /// A game state in which, for some truth of the atoms, no condition holds.
 pub fn uncovered_state(conds: &[&Cond]) -> Option<GameStateSpec> {
-    let (atoms, n) = cases(conds)?;
-    GameStateSpec::ALL.into_iter().find(|&state| {
-        (0..1u32 << n).any(|bits| !conds.iter().any(|c| eval_case(c, state, &atoms, bits)))
-    })
+    let firsts = first_holding(conds)?;
+    let per_state = firsts.len() / GameStateSpec::ALL.len();
+    GameStateSpec::ALL
+        .into_iter()
+        .enumerate()
+        .find(|(i, _)| firsts[i * per_state..(i + 1) * per_state].contains(&None))
+        .map(|(_, s)| s)
 }
 
 /// The indices of conditions that are never the first to hold.
 pub fn unreachable(conds: &[&Cond]) -> Vec<usize> {
-    let Some((atoms, n)) = cases(conds) else {
+    let Some(firsts) = first_holding(conds) else {
         return Vec::new();
     };
-    (0..conds.len())
-        .filter(|&j| {
-            !GameStateSpec::ALL.into_iter().any(|state| {
-                (0..1u32 << n).any(|bits| {
-                    eval_case(conds[j], state, &atoms, bits)
-                        && !conds[..j].iter().any(|c| eval_case(c, state, &atoms, bits))
-                })
-            })
-        })
-        .collect()
+    let mut reached = vec![false; conds.len()];
+    for i in firsts.into_iter().flatten() {
+        reached[i] = true;
+    }
+    (0..conds.len()).filter(|&j| !reached[j]).collect()
 }
 
 /// Whether, for some game state and truth of the atoms, no condition holds.
 pub fn can_all_fail(conds: &[&Cond]) -> bool {
-    let Some((atoms, n)) = cases(conds) else {
-        return false;
-    };
-    GameStateSpec::ALL.into_iter().any(|state| {
-        (0..1u32 << n).any(|bits| !conds.iter().any(|c| eval_case(c, state, &atoms, bits)))
-    })
+    first_holding(conds).is_some_and(|f| f.contains(&None))
 }
 
 #[cfg(test)]

@@ -1,27 +1,76 @@
-//! Plans as data (spec section 7, appendix D): format, compiler, geometry.
+//! Plans as data (spec section 7, appendix D), and the planner that runs them in the ECS stages.
 //!
 //! - [`spec`]: serde types mirroring `plans/*.ron`;
-//! - [`compile`]: names resolved, units and coverage checked, the runtime plan;
+//! - [`files`], [`source`]: reading a plan and its `extends` chain, and positions in them;
+//! - [`compile`], [`resolve`]: names resolved, units and coverage checked, every value typed;
+//! - [`vocabulary`], [`params`]: the actions and their arguments; the timing and beliefs;
 //! - [`logic`]: compiled preconditions and the coverage checks;
-//! - [`facts`]: what a decision knows, and which preconditions hold;
-//! - [`decide`]: goal, action, instructions, delay and the explanation;
-//! - [`scene`]: scene files, frozen moments for `crab explain` and tests;
-//! - [`plugin`]: the planner in the ECS: timing, interrupts, hot reload;
+//! - [`situation`]: what a robot's planner knows this tick, and which preconditions hold;
+//! - [`decision`]: a decision's components and the planner's system sets;
+//! - [`plugin`]: the planner's systems in Assess, Decide and Act;
+//! - [`actions`]: one file and one system per action;
+//! - [`reload`]: the plan in use, and hot reload off the control thread;
+//! - [`scene`], [`explain`]: frozen moments, decided by the same systems;
 //! - [`geometry`]: catch-points and rotation choice, the rotation threshold,
 //!   the defending point, wiggle, interception, the pass scan.
 
+pub mod actions;
 pub mod compile;
-pub mod decide;
-pub mod facts;
+pub mod decision;
+pub mod explain;
+pub mod files;
 pub mod geometry;
 pub mod logic;
+pub mod params;
 pub mod plugin;
+pub mod reload;
+pub mod resolve;
 pub mod scene;
+pub mod situation;
+pub mod source;
 pub mod spec;
+pub mod vocabulary;
 
-pub use compile::{Plan, Warning, compile};
+use std::path::Path;
 
-/// Read and compile a plan file.
-pub fn load(path: &std::path::Path) -> Result<(Plan, Vec<Warning>), crate::assets::AssetError> {
-    compile(&crate::assets::read(path)?, &path.display().to_string())
+pub use compile::{Plan, Warning};
+pub use vocabulary::Vocabulary;
+
+use crate::assets::AssetError;
+
+/// Read and compile a plan file and the files it extends, with the built-in actions.
+pub fn load(path: &Path) -> Result<(Plan, Vec<Warning>), AssetError> {
+    load_with(path, &actions::built_in_vocabulary())
+}
+
+/// Read and compile a plan file with a vocabulary of actions.
+pub fn load_with(path: &Path, vocabulary: &Vocabulary) -> Result<(Plan, Vec<Warning>), AssetError> {
+    compile::compile_files(&files::read_chain(path)?, vocabulary)
+}
+
+/// Compile plan text with the built-in actions; `origin` names it in
+/// messages, and its `extends` is relative to `origin`'s folder.
+pub fn compile(text: &str, origin: &str) -> Result<(Plan, Vec<Warning>), AssetError> {
+    compile_with(text, origin, &actions::built_in_vocabulary())
+}
+
+/// Compile plan text with a vocabulary of actions.
+pub fn compile_with(
+    text: &str,
+    origin: &str,
+    vocabulary: &Vocabulary,
+) -> Result<(Plan, Vec<Warning>), AssetError> {
+    if text.len() as u64 > files::MAX_PLAN_BYTES {
+        return Err(AssetError::TooBig {
+            path: origin.into(),
+            limit: files::MAX_PLAN_BYTES,
+        });
+    }
+    let dir = Path::new(origin).parent().unwrap_or(Path::new("."));
+    let mut chain = files::chain(text.to_string(), origin, Some(dir))?;
+    // Text compiled in memory is not a file to watch.
+    if let Some(last) = chain.last_mut() {
+        last.path = None;
+    }
+    compile::compile_files(&chain, vocabulary)
 }

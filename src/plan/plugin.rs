@@ -1,85 +1,35 @@
-//! The planner in the ECS: stop-and-go decisions, interrupts, actions sent, hot reload.
+//! The planner in the ECS: Assess writes each robot's situation, Decide picks goal and action, Act runs the action's system.
 //!
-//! `Decide`: each of our robots decides when its delay has run out (the
-//! first decision after `first_decision`), or at once on an interrupt (the
-//! ball in its catch zone, the ball heading to our goal in our half, the
-//! ball within `follow_distance`), at most once per `replan_limit`. `Act`:
-//! the decision's instructions go out as a `SendInstructions` message and
-//! the believed grabber state follows them. `Ingest`: the plan file is
-//! watched; a change that compiles is swapped in, one that does not keeps
-//! the old plan and logs the error with its position.
-
-use std::path::PathBuf;
-use std::time::SystemTime;
+//! | stage | set | system | what it does |
+//! |---|---|---|---|
+//! | Ingest | `Reload` | [`super::reload::reload_plan`] | a changed plan compiled off thread, swapped in |
+//! | Assess | `Assess` | [`attach_planners`] | each robot we control gets its planner components |
+//! | Assess | `Assess` | [`assess_situations`] | the `Situation` of each robot we control |
+//! | Decide | `Due` | [`decision_due`] | delay run out or an interrupt; a stale robot braked |
+//! | Decide | `SelectGoal` | [`select_goals`] | the role's rules → `CurrentGoal` |
+//! | Decide | `SelectAction` | [`select_actions`] | the goal's steps → `ChosenAction` |
+//! | Act | `Actions` | `run_action::<A>`, one per action | instructions and delay → `Decided` |
+//! | Act | `Record` | [`record_decisions`] | next decision time, `LastDecision` with its explanation |
+//! | Act | `Send` | [`send_actions`] | `SendInstructions` out; believed grabbers follow |
 
 use bevy_app::{App, Plugin, PreUpdate, Update};
 use bevy_ecs::prelude::*;
 use bevy_time::Time;
 
-use super::compile::Plan;
-use super::decide::{self, Explanation, Memory, Role};
-use super::facts::{BallFacts, Facts, RobotFacts};
+use super::decision::{
+    ChosenAction, Considered, CurrentGoal, Decided, DecisionClock, Explanation, Grabbers,
+    LastDecision, Memory, Order, PlanSystems,
+};
+use super::reload::{ActivePlan, reload_plan};
+use super::situation::{BallFacts, GoalFacts, RobotFacts, Seen, Situation};
 use super::spec::GameStateSpec;
 use crate::comms::SendInstructions;
-use crate::protocol::{Address, Instruction};
+use crate::protocol::{Instruction, text};
 use crate::schedule::ControlSystems;
 use crate::world::{
-    Ball, Controlled, Freshness, GameState, Heading, Pitch, Pose, Robot, Team, Tracking, Velocity,
+    Ball, Controlled, Freshness, GameState, Goal, Heading, Pose, Robot, Sides, Team, Tracking,
+    Velocity, WorldSystems,
 };
-
-/// The plan in use, and where it came from.
-#[derive(Resource)]
-pub struct ActivePlan {
-    /// The compiled plan.
-    pub plan: Plan,
-    /// Its file, watched for changes (none for a plan built in memory).
-    pub path: Option<PathBuf>,
-    /// The file's modification time when it was last read.
-    pub modified: Option<SystemTime>,
-    /// The last reload's error, if the last change did not compile.
-    pub last_error: Option<String>,
-    next_check: f64,
-}
-
-impl ActivePlan {
-    /// A plan from `path` (watched), or built in memory.
-    pub fn new(plan: Plan, path: Option<PathBuf>) -> ActivePlan {
-        let modified = path
-            .as_ref()
-            .and_then(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok());
-        ActivePlan {
-            plan,
-            path,
-            modified,
-            last_error: None,
-            next_check: 0.0,
-        }
-    }
-}
-
-/// One of our robots' planner state.
-#[derive(Debug, Clone, Component)]
-pub struct Planner {
-    /// What the planner keeps between decisions.
-    pub memory: Memory,
-    /// When the next decision is due, seconds on the `Time` clock.
-    pub next_decision_at: f64,
-    /// When the last decision was made.
-    pub last_decision_at: Option<f64>,
-    /// The last decision's explanation.
-    pub explanation: Option<Explanation>,
-    /// Instructions decided but not yet sent.
-    pub pending: Option<Vec<Instruction>>,
-    /// While the robot is not seen: when to brake again.
-    pub braked_until: f64,
-}
-
-/// What a robot believes about its grabbers (it does not sense them).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Component)]
-pub struct Grabbers {
-    /// Open (the state at start-up).
-    pub open: bool,
-}
 
 /// Adds the planner; needs an [`ActivePlan`] resource.
 #[derive(Debug, Clone, Copy, Default)]
@@ -87,40 +37,86 @@ pub struct PlanPlugin;
 
 impl Plugin for PlanPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(PreUpdate, reload_plan.in_set(ControlSystems::Ingest))
-            .add_systems(
+        app.add_message::<SendInstructions>()
+            .configure_sets(
+                PreUpdate,
+                PlanSystems::Reload.in_set(ControlSystems::Ingest),
+            )
+            .configure_sets(
                 Update,
-                (attach_planners, decide_actions)
+                PlanSystems::Assess
+                    .in_set(ControlSystems::Assess)
+                    .after(WorldSystems::GameState),
+            )
+            .configure_sets(
+                Update,
+                (
+                    PlanSystems::Due,
+                    PlanSystems::SelectGoal,
+                    PlanSystems::SelectAction,
+                )
                     .chain()
                     .in_set(ControlSystems::Decide),
             )
-            .add_systems(Update, send_actions.in_set(ControlSystems::Act));
+            .configure_sets(
+                Update,
+                (PlanSystems::Actions, PlanSystems::Record, PlanSystems::Send)
+                    .chain()
+                    .in_set(ControlSystems::Act),
+            )
+            .add_systems(PreUpdate, reload_plan.in_set(PlanSystems::Reload))
+            .add_systems(
+                Update,
+                (
+                    (attach_planners, assess_situations)
+                        .chain()
+                        .in_set(PlanSystems::Assess),
+                    decision_due.in_set(PlanSystems::Due),
+                    select_goals.in_set(PlanSystems::SelectGoal),
+                    select_actions.in_set(PlanSystems::SelectAction),
+                    record_decisions.in_set(PlanSystems::Record),
+                    send_actions.in_set(PlanSystems::Send),
+                ),
+            );
+        super::actions::add_built_in(app);
     }
 }
 
-/// Every robot we control gets a planner, first due after `first_decision`.
+/// Every robot we control gets its planner, first due after `first_decision`.
 pub fn attach_planners(
     mut commands: Commands,
     time: Res<Time>,
     plan: Res<ActivePlan>,
-    new: Query<Entity, (With<Controlled>, Without<Planner>)>,
+    new: Query<Entity, (With<Controlled>, Without<DecisionClock>)>,
 ) {
+    let timing = &plan.plan.timing;
     for entity in &new {
-        commands.entity(entity).insert((
-            Planner {
-                memory: Memory::new(&plan.plan),
-                next_decision_at: time.elapsed_secs_f64() + plan.plan.param("first_decision"),
-                last_decision_at: None,
-                explanation: None,
-                pending: None,
-                braked_until: f64::INFINITY,
-            },
-            Grabbers { open: true },
-        ));
+        commands
+            .entity(entity)
+            .insert((
+                DecisionClock {
+                    next_at: time.elapsed_secs_f64() + timing.first_decision,
+                    last_at: None,
+                    braked_until: f64::INFINITY,
+                    due: false,
+                },
+                Memory {
+                    catch_point: None,
+                    threshold: timing.threshold(),
+                    wiggle_right: true,
+                },
+                Situation::default(),
+                CurrentGoal::default(),
+                ChosenAction::default(),
+                Decided::default(),
+                LastDecision::default(),
+            ))
+            .insert_if_new(Grabbers { open: true });
     }
 }
 
-fn state_spec(state: GameState) -> GameStateSpec {
+/// The game state as plans name it.
+pub fn state_spec(state: GameState) -> GameStateSpec {
     match state {
         GameState::Stopped => GameStateSpec::Stopped,
         GameState::Normal => GameStateSpec::Normal,
@@ -135,26 +131,17 @@ fn seen(t: &Tracking) -> bool {
     matches!(t.freshness, Freshness::Fresh | Freshness::Stale)
 }
 
-/// Decide for each robot that is due, or interrupted.
+/// Each robot we control: what it sees, and what the plan's beliefs make of it.
 #[allow(clippy::type_complexity)]
-pub fn decide_actions(
-    time: Res<Time>,
+pub fn assess_situations(
     plan: Res<ActivePlan>,
     state: Res<GameState>,
-    pitch: Res<Pitch>,
+    sides: Res<Sides>,
+    goals: Query<&Goal>,
     balls: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
-    robots: Query<(
-        Entity,
-        &Robot,
-        &Pose,
-        &Heading,
-        &Tracking,
-        Option<&Controlled>,
-    )>,
-    mut planners: Query<(Entity, &Controlled, &mut Planner, &Grabbers)>,
+    robots: Query<(Entity, &Pose, &Heading, &Tracking, Has<Controlled>), With<Robot>>,
+    mut ours: Query<(Entity, &Grabbers, &mut Situation)>,
 ) {
-    let now = time.elapsed_secs_f64();
-    let plan = &plan.plan;
     let ball = balls
         .iter()
         .find(|(.., t)| seen(t))
@@ -162,112 +149,234 @@ pub fn decide_actions(
             at: p.team,
             velocity: v.team,
         });
-    for (entity, controlled, mut planner, grabbers) in &mut planners {
-        let Ok((_, _, pose, heading, tracking, _)) = robots.get(entity) else {
+    let goal = |ours: bool| {
+        goals
+            .iter()
+            .find(|g| g.ours == ours)
+            .map(|g| GoalFacts {
+                centre: sides.to_team(g.centre),
+                mouth: g.mouth,
+            })
+            .unwrap_or_default()
+    };
+    let (our_goal, their_goal) = (goal(true), goal(false));
+    let facts = |p: &Pose, h: &Heading| RobotFacts {
+        at: p.team,
+        heading: h.team,
+    };
+    for (entity, grabbers, mut situation) in &mut ours {
+        let Ok((_, pose, heading, tracking, _)) = robots.get(entity) else {
             continue;
-        };
-        // The world went stale for this robot (camera stopped, robot out of
-        // sight): brake, and keep braking every second until it is seen again.
-        if tracking.freshness != Freshness::Fresh {
-            let first = planner.braked_until == f64::INFINITY;
-            if tracking.freshness != Freshness::Unseen && (first || now >= planner.braked_until) {
-                tracing::debug!("{}: not seen; braking", controlled.link.name());
-                planner.pending = Some(vec![Instruction::Brake(1000)]);
-                planner.braked_until = now + 1.0;
-                planner.next_decision_at = now;
-            }
-            continue;
-        }
-        planner.braked_until = f64::INFINITY;
-        let me = RobotFacts {
-            at: pose.team,
-            heading: heading.team,
         };
         let others = robots
             .iter()
             .filter(|(e, .., t, _)| *e != entity && seen(t));
         let mate = others
             .clone()
-            .find(|(.., c)| c.is_some())
-            .map(|(_, _, p, h, ..)| RobotFacts {
-                at: p.team,
-                heading: h.team,
-            });
+            .find(|(.., ours)| *ours)
+            .map(|(_, p, h, ..)| facts(p, h));
         let opponents = others
-            .filter(|(.., c)| c.is_none())
-            .map(|(_, _, p, h, ..)| RobotFacts {
-                at: p.team,
-                heading: h.team,
-            })
+            .filter(|(.., ours)| !*ours)
+            .map(|(_, p, h, ..)| facts(p, h))
             .collect();
-        let has_ball = !grabbers.open
-            && ball
-                .is_none_or(|b| (b.at - me.at).length() <= plan.param("catch_zone_length") + 100.0);
-        let facts = Facts {
-            state: state_spec(*state),
-            me,
-            grabbers_open: grabbers.open,
-            has_ball,
-            mate,
+        *situation = Situation::assess(
+            Seen {
+                state: state_spec(*state),
+                me: facts(pose, heading),
+                freshness: tracking.freshness,
+                grabbers_open: grabbers.open,
+                mate,
+                ball,
+                our_goal,
+                their_goal,
+            },
             opponents,
-            ball,
-            pitch_length: pitch.spec.length,
-        };
-        let due = now >= planner.next_decision_at;
-        let may_replan = planner
-            .last_decision_at
-            .is_none_or(|t| now - t >= plan.param("replan_limit"));
-        let started = planner.last_decision_at.is_some() || due;
-        if !(due || (started && may_replan && interrupted(plan, &facts))) {
-            continue;
-        }
-        let role = if controlled.link == Address::Attacker {
-            Role::Attacker
-        } else {
-            Role::Defender
-        };
-        let decision = decide::decide(plan, role, &facts, &mut planner.memory);
-        tracing::debug!(
-            "{}: goal {} (rule {}), action {:?}, sends {}, next in {:.2} s",
-            controlled.link.name(),
-            decision.explanation.goal,
-            decision.explanation.rule,
-            decision.explanation.action,
-            decision.explanation.instructions,
-            decision.explanation.delay
+            &plan.plan.beliefs,
         );
-        planner.next_decision_at = now + decision.explanation.delay;
-        planner.last_decision_at = Some(now);
-        planner.pending = Some(decision.instructions);
-        planner.explanation = Some(decision.explanation);
     }
 }
 
-/// The interrupts of section 2.1: the ball in the catch zone, heading to
-/// our goal in our half, or close by.
-pub fn interrupted(plan: &Plan, f: &Facts) -> bool {
-    use super::logic::Atom;
-    let Some(ball) = f.ball else {
-        return false;
-    };
-    let heading_in = ball.at.x < 0.0
-        && super::facts::holds(
-            &Atom::BallHeadingToOurGoal(plan.param("heading_to_goal")),
-            f,
-            plan,
+/// Which robots decide now: the delay ran out, or an interrupt of the
+/// plan holds (no sooner than its `at_most_every`). A robot that is not
+/// seen is braked, again every `stale_every`, until it is seen.
+pub fn decision_due(
+    time: Res<Time>,
+    plan: Res<ActivePlan>,
+    mut robots: Query<(&Controlled, &Situation, &mut DecisionClock, &mut Decided)>,
+) {
+    let now = time.elapsed_secs_f64();
+    let plan = &plan.plan;
+    for (controlled, situation, mut clock, mut decided) in &mut robots {
+        clock.due = false;
+        if situation.freshness != Freshness::Fresh {
+            let first = clock.braked_until == f64::INFINITY;
+            if situation.freshness != Freshness::Unseen && (first || now >= clock.braked_until) {
+                tracing::debug!("{}: not seen; braking", controlled.link.name());
+                let ms = (plan.timing.stale_brake * 1000.0)
+                    .round()
+                    .clamp(0.0, 65535.0) as u16;
+                decided.pending = Some(vec![Instruction::Brake(ms)]);
+                clock.braked_until = now + plan.timing.stale_every;
+                clock.next_at = now;
+            }
+            continue;
+        }
+        clock.braked_until = f64::INFINITY;
+        let Some(role) = plan.role_of(controlled.link) else {
+            continue;
+        };
+        let due = now >= clock.next_at;
+        let started = clock.last_at.is_some() || due;
+        let interrupted = started
+            && plan.interrupts.iter().any(|i| {
+                i.applies_to(role)
+                    && clock.last_at.is_none_or(|t| now - t >= i.at_most_every)
+                    && situation.check(&i.when)
+            });
+        clock.due = due || interrupted;
+    }
+}
+
+/// The goal of each robot that decides: the first of its role's rules that holds.
+pub fn select_goals(
+    plan: Res<ActivePlan>,
+    mut robots: Query<(&Controlled, &DecisionClock, &Situation, &mut CurrentGoal)>,
+) {
+    let plan = &plan.plan;
+    for (controlled, clock, situation, mut current) in &mut robots {
+        let Some(role) = plan.role_of(controlled.link).map(|r| &plan.roles[r]) else {
+            continue;
+        };
+        if !clock.due || role.rules.is_empty() {
+            continue;
+        }
+        // The compiler guarantees some rule applies in every game state, but
+        // a plan is data: fall back to the last rule rather than panic.
+        let last = role.rules.len() - 1;
+        let (index, rule) = role
+            .rules
+            .iter()
+            .enumerate()
+            .find(|(_, r)| situation.check(&r.when))
+            .unwrap_or((last, &role.rules[last]));
+        *current = CurrentGoal {
+            goal: rule.goal,
+            rule: index + 1,
+            line: rule.line,
+            file: rule.file,
+        };
+    }
+}
+
+/// The action of each robot that decides: the first step of its goal whose
+/// preconditions hold, with why each earlier one did not.
+pub fn select_actions(
+    plan: Res<ActivePlan>,
+    mut robots: Query<(&DecisionClock, &Situation, &CurrentGoal, &mut ChosenAction)>,
+) {
+    let plan = &plan.plan;
+    for (clock, situation, current, mut chosen) in &mut robots {
+        if !clock.due {
+            continue;
+        }
+        let Some(goal) = plan.goals.get(current.goal) else {
+            continue;
+        };
+        chosen.action = None;
+        chosen.considered.clear();
+        for step in &goal.steps {
+            let failed = situation.why_not(&step.when);
+            let taken = failed.is_none();
+            chosen.considered.push(Considered {
+                action: step.action.to_string(),
+                failed,
+            });
+            if taken {
+                chosen.action = Some((step.action, step.kind));
+                chosen.args = step.args;
+                break;
+            }
+        }
+    }
+}
+
+/// Each decision made this tick: its next time, its explanation, and its
+/// instructions queued to send.
+#[allow(clippy::type_complexity)]
+pub fn record_decisions(
+    time: Res<Time>,
+    plan: Res<ActivePlan>,
+    mut robots: Query<(
+        &Controlled,
+        &mut DecisionClock,
+        &CurrentGoal,
+        &ChosenAction,
+        &mut Decided,
+        &mut LastDecision,
+    )>,
+) {
+    let now = time.elapsed_secs_f64();
+    let plan = &plan.plan;
+    for (controlled, mut clock, current, chosen, mut decided, mut last) in &mut robots {
+        if !clock.due {
+            continue;
+        }
+        let order = decided.order.take().unwrap_or(Order {
+            instructions: Vec::new(),
+            delay: plan.timing.default_delay,
+        });
+        let role = plan
+            .role_of(controlled.link)
+            .map_or("", |r| plan.roles[r].name.as_str());
+        let explanation = Explanation {
+            role: role.to_string(),
+            rule: current.rule,
+            rule_line: current.line,
+            rule_file: plan
+                .file_names
+                .get(current.file)
+                .cloned()
+                .unwrap_or_default(),
+            goal: plan
+                .goals
+                .get(current.goal)
+                .map_or(String::new(), |g| g.name.clone()),
+            considered: chosen.considered.clone(),
+            action: chosen.action.map(|(name, _)| name.to_string()),
+            instructions: if order.instructions.is_empty() {
+                "(nothing)".into()
+            } else {
+                text::format(&order.instructions)
+            },
+            delay: order.delay,
+        };
+        tracing::debug!(
+            "{}: goal {} (rule {}), action {:?}, sends {}, next in {:.2} s",
+            controlled.link.name(),
+            explanation.goal,
+            explanation.rule,
+            explanation.action,
+            explanation.instructions,
+            explanation.delay
         );
-    f.ball_in_catch_zone(plan)
-        || heading_in
-        || (ball.at - f.me.at).length() <= plan.param("follow_distance")
+        clock.next_at = now + order.delay;
+        clock.last_at = Some(now);
+        decided.pending = Some(order.instructions.clone());
+        *last = LastDecision {
+            at: Some(now),
+            explanation: Some(explanation),
+            instructions: order.instructions,
+        };
+    }
 }
 
 /// Send what was decided; the believed grabber state follows the instructions.
 pub fn send_actions(
-    mut planners: Query<(&Controlled, &mut Planner, &mut Grabbers)>,
+    mut robots: Query<(&Controlled, &mut Decided, &mut Grabbers)>,
     mut out: MessageWriter<SendInstructions>,
 ) {
-    for (controlled, mut planner, mut grabbers) in &mut planners {
-        let Some(instructions) = planner.pending.take() else {
+    for (controlled, mut decided, mut grabbers) in &mut robots {
+        let Some(instructions) = decided.pending.take() else {
             continue;
         };
         for i in &instructions {
@@ -282,40 +391,6 @@ pub fn send_actions(
                 robot: controlled.link,
                 instructions,
             });
-        }
-    }
-}
-
-/// How often the plan file is looked at, seconds.
-const RELOAD_EVERY: f64 = 0.5;
-
-/// Swap in a changed plan file that compiles; keep the old one otherwise.
-pub fn reload_plan(time: Res<Time>, mut active: ResMut<ActivePlan>) {
-    let now = time.elapsed_secs_f64();
-    if now < active.next_check {
-        return;
-    }
-    active.next_check = now + RELOAD_EVERY;
-    let Some(path) = active.path.clone() else {
-        return;
-    };
-    let modified = std::fs::metadata(&path).and_then(|m| m.modified()).ok();
-    if modified.is_none() || modified == active.modified {
-        return;
-    }
-    active.modified = modified;
-    match super::load(&path) {
-        Ok((plan, warnings)) => {
-            for w in warnings {
-                tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
-            }
-            tracing::info!("plan {} reloaded", path.display());
-            active.plan = plan;
-            active.last_error = None;
-        }
-        Err(e) => {
-            tracing::error!("plan not reloaded, the old one stays: {e}");
-            active.last_error = Some(e.to_string());
         }
     }
 }

@@ -1,4 +1,4 @@
-//! Scene files: a frozen moment of a match for `crab explain` and tests.
+//! Scene files: a frozen moment of a match for `crab explain` and tests (decided by the planner in `plan/explain.rs`).
 //!
 //! ```ron
 //! (
@@ -8,22 +8,20 @@
 //!     ball: Some((at: (-300, 200), velocity: (-800, 0))),   // pitch frame, mm and mm/s; or None
 //!     robots: [
 //!         // pitch frame: mm, heading in degrees counter-clockwise from +x
-//!         (team: blue, plate: green, at: (-1100, 0), heading: 90, grabbers: open, has_ball: false),
+//!         (team: blue, plate: green, at: (-1100, 0), heading: 90, grabbers: open),
 //!         (team: yellow, plate: pink, at: (500, -100), heading: 180),
 //!     ],
 //! )
 //! ```
-//! `grabbers` (default `open`) and `has_ball` (default `false`) matter only
-//! for our robots; our defender wears the green plate, the attacker pink.
+//! `grabbers` (default `open`) matters only for our robots: with closed
+//! grabbers a robot holds the ball when it is close (the plan's beliefs).
+//! Our defender wears the green plate, the attacker pink.
 
-use glam::DVec2;
 use serde::Deserialize;
 
-use super::decide::Role;
-use super::facts::{BallFacts, Facts, RobotFacts};
 use super::spec::GameStateSpec;
 use crate::assets::AssetError;
-use crate::world::{PlateColor, Side, Sides, TeamColor, WorldParams};
+use crate::world::{PlateColor, Side, TeamColor};
 
 /// The ball in a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -62,9 +60,6 @@ pub struct SceneRobot {
     /// Believed grabbers.
     #[serde(default)]
     pub grabbers: SceneGrabbers,
-    /// Whether it holds the ball.
-    #[serde(default)]
-    pub has_ball: bool,
 }
 
 /// A scene file.
@@ -92,57 +87,5 @@ impl Scene {
     /// Read a scene file.
     pub fn load(path: &std::path::Path) -> Result<Scene, AssetError> {
         Scene::parse(&crate::assets::read(path)?, &path.display().to_string())
-    }
-
-    /// The facts of each of our robots in the scene, with its role.
-    pub fn facts(&self, pitch_length: f64, params: &WorldParams) -> Vec<(Role, Facts)> {
-        let sides = Sides {
-            our_goal: self.our_goal,
-        };
-        let robot = |r: &SceneRobot| RobotFacts {
-            at: sides.to_team(DVec2::new(r.at.0, r.at.1)),
-            heading: sides.heading_to_team(r.heading.to_radians()),
-        };
-        let ball = self.ball.map(|b| BallFacts {
-            at: sides.to_team(DVec2::new(b.at.0, b.at.1)),
-            velocity: sides.to_team(DVec2::new(b.velocity.0, b.velocity.1)),
-        });
-        let mut out = Vec::new();
-        for (role, plate) in [
-            (Role::Defender, params.defender_plate),
-            (Role::Attacker, params.attacker_plate),
-        ] {
-            let Some(me) = self
-                .robots
-                .iter()
-                .find(|r| r.team == self.our_color && r.plate == plate)
-            else {
-                continue;
-            };
-            let mate = self
-                .robots
-                .iter()
-                .find(|r| r.team == self.our_color && r.plate != plate)
-                .map(robot);
-            out.push((
-                role,
-                Facts {
-                    state: self.state,
-                    me: robot(me),
-                    grabbers_open: me.grabbers == SceneGrabbers::Open,
-                    has_ball: me.has_ball,
-                    mate,
-                    opponents: self
-                        .robots
-                        .iter()
-                        .filter(|r| r.team != self.our_color)
-                        .map(robot)
-                        .collect(),
-                    ball,
-                    pitch_length,
-                },
-            ));
-        }
-        out
     }
 }

@@ -2,23 +2,25 @@
 //!
 //! ```ron
 //! (
-//!     params: { "catch_distance": Mm(150), "facing": Deg(12) },
-//!     roles: (
-//!         defender: [
+//!     extends: "common.ron",          // params, roles, goals and robots to start from
+//!     robots: { 1: "defender", 2: "attacker" },
+//!     params: { "catch_distance": Mm(150), "facing_ball": Deg(12) },
+//!     interrupts: [ (when: CanCatchBall, at_most_every: S(2.0)) ],
+//!     roles: {
+//!         "defender": [
 //!             (when: GameState(Stopped), goal: "Hold"),
-//!             (when: HasBall, goal: "Pass"),
 //!             (when: Always, goal: "Defend"),
 //!         ],
-//!         attacker: [ ... ],
-//!     ),
+//!     },
 //!     goals: {
 //!         "Defend": [
 //!             (when: All([CanCatchBall, GrabbersOpen]), action: GrabBall),
-//!             (when: Always, action: Wiggle),
+//!             (when: Always, action: GoToStaticBall(catch_distance: Mm(120))),
 //!         ],
 //!     },
 //! )
 //! ```
+//! The full language is in `docs/plans.md`.
 
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
@@ -116,42 +118,52 @@ pub enum CondSpec {
     BallInOurHalf,
     /// The ball has been seen recently.
     BallSeen,
+    /// The ball is within this distance of the robot.
+    BallWithin(Arg),
 }
 
-/// An action, as written (the fixed vocabulary; each reads its figures
-/// from the plan's params).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum ActionSpec {
-    /// Close the grabbers on the ball.
-    GrabBall,
-    /// Move sideways to stay in the path of a kicked ball.
-    FollowBall,
-    /// Move sideways to the defending point.
-    GoToDefendPoint,
-    /// Turn so that moving sideways leads to the defending point.
-    RotateToDefendPoint,
-    /// Turn to face the ball.
-    FaceBall,
-    /// Oscillate around the defending point.
-    Wiggle,
-    /// Open the grabbers.
-    OpenGrabbers,
-    /// Move sideways to the catch-point of a still ball.
-    GoToStaticBall,
-    /// Turn for the chosen catch-point.
-    TurnToCatchPoint,
-    /// Turn to the pass direction and kick.
-    PassAction,
-    /// Turn towards the opponents' goal and kick.
-    Shoot,
-    /// Do nothing (the robot stays where it is).
-    Hold,
-    /// Brake and hold position.
-    Brake,
-    /// Kick the ball forward (our kickoff, as the rules require).
-    KickForward,
-    /// Stay on the goal line, level with the ball (defending a penalty).
-    FollowBallOnGoalLine,
+/// An action, as written: a name from the vocabulary, bare (`GrabBall`) or
+/// with arguments (`GoToStaticBall(catch_distance: Mm(120))`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActionCall {
+    /// The action's name.
+    pub name: String,
+    /// The arguments written, by name.
+    pub args: IndexMap<String, Arg>,
+}
+
+impl<'de> Deserialize<'de> for ActionCall {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // Untagged, so that RON hands over the variant's name: a bare name
+        // comes as a string, a call as a one-entry map of name to fields.
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Bare(String),
+            Call(IndexMap<String, IndexMap<String, Arg>>),
+        }
+        match Repr::deserialize(d).map_err(|_| {
+            serde::de::Error::custom(
+                "an action is a name, e.g. `GrabBall`, or a name with arguments, e.g. `GoToStaticBall(catch_distance: Mm(120))`",
+            )
+        })? {
+            Repr::Bare(name) => Ok(ActionCall {
+                name,
+                args: IndexMap::new(),
+            }),
+            Repr::Call(map) if map.len() == 1 => {
+                let (name, args) = map.into_iter().next().expect("one entry");
+                Ok(ActionCall { name, args })
+            }
+            Repr::Call(_) => Err(serde::de::Error::custom("an action has one name")),
+        }
+    }
+}
+
+impl Serialize for ActionCall {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name)
+    }
 }
 
 /// One goal-selection rule.
@@ -171,27 +183,87 @@ pub struct StepSpec {
     /// When it applies.
     pub when: CondSpec,
     /// What to do.
-    pub action: ActionSpec,
+    pub action: ActionCall,
 }
 
-/// The rules of each role.
+/// A condition on which a robot decides at once, before its delay runs out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RolesSpec {
-    /// The defender's rules, first match wins.
-    pub defender: Vec<RuleSpec>,
-    /// The attacker's rules, first match wins.
-    pub attacker: Vec<RuleSpec>,
+pub struct InterruptSpec {
+    /// When it fires.
+    pub when: CondSpec,
+    /// It fires only this long after the robot's last decision.
+    pub at_most_every: Arg,
+    /// The roles it applies to (all when left out).
+    #[serde(default)]
+    pub roles: Option<Vec<String>>,
 }
 
 /// A plan file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanSpec {
+    /// A plan file to start from, relative to this one; this file's entries
+    /// replace its entries of the same name.
+    #[serde(default, deserialize_with = "some_string")]
+    pub extends: Option<String>,
+    /// Which role each robot (radio target `1` or `2`) plays.
+    #[serde(default)]
+    pub robots: IndexMap<u8, String>,
     /// Named tuning constants with units.
+    #[serde(default)]
     pub params: IndexMap<String, Quantity>,
-    /// Goal selection per role.
-    pub roles: RolesSpec,
+    /// Early decisions (when left out: the extended file's).
+    #[serde(default, deserialize_with = "some_list")]
+    pub interrupts: Option<Vec<InterruptSpec>>,
+    /// Goal selection per role: ordered rules, the first that holds wins.
+    #[serde(default)]
+    pub roles: IndexMap<String, Vec<RuleSpec>>,
     /// Goals by name: ordered steps, the first whose preconditions hold is taken.
+    #[serde(default)]
     pub goals: IndexMap<String, Vec<StepSpec>>,
+}
+
+fn some_list<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Vec<InterruptSpec>>, D::Error> {
+    Vec::deserialize(d).map(Some)
+}
+
+fn some_string<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    String::deserialize(d).map(Some)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(text: &str) -> StepSpec {
+        ron::from_str(text).unwrap_or_else(|e| panic!("{text}: {e}"))
+    }
+
+    #[test]
+    fn an_action_is_a_bare_name_or_a_call_with_arguments() {
+        let s = step("(when: Always, action: GrabBall)");
+        assert_eq!(s.action.name, "GrabBall");
+        assert!(s.action.args.is_empty());
+        let s = step(
+            "(when: Always, action: GoToStaticBall(catch_distance: Mm(120), facing: \"turn\"))",
+        );
+        assert_eq!(s.action.name, "GoToStaticBall");
+        assert_eq!(
+            s.action.args.get("catch_distance"),
+            Some(&Arg::Value(Quantity::Mm(120.0)))
+        );
+        assert_eq!(
+            s.action.args.get("facing"),
+            Some(&Arg::Param("turn".into()))
+        );
+    }
+
+    #[test]
+    fn a_malformed_action_says_what_an_action_looks_like() {
+        let e = ron::from_str::<StepSpec>("(when: Always, action: [1, 2])").unwrap_err();
+        assert!(e.to_string().contains("an action is a name"), "{e}");
+    }
 }

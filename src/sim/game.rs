@@ -25,7 +25,7 @@ use crate::comms::faults::Faults;
 use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
 use crate::firmware::profile::RobotProfile;
 use crate::plan::Plan;
-use crate::plan::plugin::ActivePlan;
+use crate::plan::reload::ActivePlan;
 use crate::protocol::Address;
 use crate::schedule::headless_app;
 use crate::world::{

@@ -26,7 +26,7 @@ pub use filter::{Freshness, Track, TrackParams};
 pub use frames::{Sides, SwitchSides};
 pub use game_state::{GameState, SetGameState, Team};
 pub use pitch::Pitch;
-pub use systems::WorldPlugin;
+pub use systems::{OurColor, WorldPlugin, WorldSystems};
 
 /// The built-in world parameters.
 pub const WORLD_PARAMS: &str = include_str!("../../assets/world.ron");
@@ -255,13 +255,29 @@ pub struct Controlled {
     pub link: crate::protocol::Address,
 }
 
-/// A goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Component)]
+/// A goal, with its mouth's geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Component)]
 pub struct Goal {
     /// The side of the image it is on.
     pub side: Side,
     /// Whether we defend it.
     pub ours: bool,
+    /// The centre of its mouth, pitch frame, mm.
+    pub centre: DVec2,
+    /// The mouth's width, mm.
+    pub mouth: f64,
+}
+
+impl Goal {
+    /// The goal on `side` of a pitch.
+    pub fn of(side: Side, ours: bool, pitch: &pitch::PitchSpec) -> Goal {
+        Goal {
+            side,
+            ours,
+            centre: DVec2::new(side.sign() * pitch.length / 2.0, 0.0),
+            mouth: pitch.goal_mouth,
+        }
+    }
 }
 
 /// Where something is, in the pitch frame and in the team frame, mm.

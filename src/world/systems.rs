@@ -57,15 +57,26 @@ impl Plugin for WorldPlugin {
                 Update,
                 (switch_sides, smooth_detections)
                     .chain()
+                    .in_set(WorldSystems::Smooth)
                     .in_set(ControlSystems::Smooth),
             )
             .add_systems(
                 Update,
                 (apply_game_state, end_restart_when_ball_moves)
                     .chain()
+                    .in_set(WorldSystems::GameState)
                     .in_set(ControlSystems::Assess),
             );
     }
+}
+
+/// The world model's systems, for other plugins to order against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, SystemSet)]
+pub enum WorldSystems {
+    /// Smooth: sides switched, detections into tracks and estimates.
+    Smooth,
+    /// Assess: game-state requests applied, restarts ended.
+    GameState,
 }
 
 /// Our team's colour.
@@ -75,6 +86,7 @@ pub struct OurColor(pub TeamColor);
 /// Spawn the ball, the four robots and the two goals.
 pub fn spawn_world(
     mut commands: Commands,
+    pitch: Res<Pitch>,
     ours: Res<OurColor>,
     sides: Res<Sides>,
     params: Res<WorldParams>,
@@ -105,10 +117,7 @@ pub fn spawn_world(
         }
     }
     for side in [Side::Left, Side::Right] {
-        commands.spawn(Goal {
-            side,
-            ours: side == sides.our_goal,
-        });
+        commands.spawn(Goal::of(side, side == sides.our_goal, &pitch.spec));
     }
 }
 

@@ -1,0 +1,240 @@
+//! The action vocabulary's systems: one file and one system per action, and how to add one.
+//!
+//! An action is a type implementing [`Action`]: its vocabulary entry
+//! ([`Action::DEF`]: name, typed arguments) and a pure [`Action::act`] that
+//! turns the robot's `Situation` and arguments into instructions and the
+//! delay until its next decision. [`run_action`] is its system in Act: it
+//! takes the robots that chose that action this tick and writes their
+//! [`Decided`] order. Adding an action is one file here, one line in
+//! [`built_in!`]'s list (or [`AddAction::add_action`] from outside), and
+//! its `DEF`.
+
+use std::any::TypeId;
+
+use bevy_app::{App, Update};
+use bevy_ecs::prelude::*;
+
+use super::compile::Args;
+use super::decision::{ChosenAction, Decided, DecisionClock, Memory, Order, PlanSystems};
+use super::params::Timing;
+use super::reload::ActivePlan;
+use super::situation::Situation;
+use super::vocabulary::{ActionDef, Vocabulary};
+use crate::protocol::Instruction;
+use crate::schedule::ControlSystems;
+use crate::world::geometry::wrap_angle;
+
+mod brake;
+mod face_ball;
+mod follow_ball;
+mod follow_ball_on_goal_line;
+mod go_to_defend_point;
+mod go_to_static_ball;
+mod grab_ball;
+mod hold;
+mod kick_forward;
+mod open_grabbers;
+mod pass_action;
+mod rotate_to_defend_point;
+mod shoot;
+mod turn_to_catch_point;
+mod wiggle;
+
+pub use brake::Brake;
+pub use face_ball::FaceBall;
+pub use follow_ball::FollowBall;
+pub use follow_ball_on_goal_line::FollowBallOnGoalLine;
+pub use go_to_defend_point::GoToDefendPoint;
+pub use go_to_static_ball::GoToStaticBall;
+pub use grab_ball::GrabBall;
+pub use hold::Hold;
+pub use kick_forward::KickForward;
+pub use open_grabbers::OpenGrabbers;
+pub use pass_action::PassAction;
+pub use rotate_to_defend_point::RotateToDefendPoint;
+pub use shoot::Shoot;
+pub use turn_to_catch_point::TurnToCatchPoint;
+pub use wiggle::Wiggle;
+
+/// An action of the vocabulary.
+pub trait Action: Send + Sync + 'static {
+    /// Its vocabulary entry.
+    const DEF: ActionDef;
+
+    /// What the robot is sent and when it decides next.
+    fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order;
+}
+
+/// The system of action `A`: each robot that decides now and chose `A`
+/// gets its order.
+pub fn run_action<A: Action>(
+    plan: Res<ActivePlan>,
+    mut robots: Query<(
+        &DecisionClock,
+        &ChosenAction,
+        &Situation,
+        &mut Memory,
+        &mut Decided,
+    )>,
+) {
+    let timing = &plan.plan.timing;
+    for (clock, chosen, situation, mut memory, mut decided) in &mut robots {
+        if clock.due && chosen.is::<A>() {
+            decided.order = Some(A::act(situation, &chosen.args, timing, &mut memory));
+        }
+    }
+}
+
+/// Adding actions to an app with the planner.
+pub trait AddAction {
+    /// Add action `A`: its vocabulary entry and its system in
+    /// [`PlanSystems::Actions`]. Plans compiled with the app's
+    /// [`Vocabulary`] may then use it.
+    fn add_action<A: Action>(&mut self) -> &mut Self;
+}
+
+impl AddAction for App {
+    fn add_action<A: Action>(&mut self) -> &mut Self {
+        self.world_mut()
+            .get_resource_or_init::<Vocabulary>()
+            .add(A::DEF, TypeId::of::<A>());
+        // Action systems touch disjoint robots: each robot chose one action.
+        self.add_systems(
+            Update,
+            run_action::<A>
+                .in_set(PlanSystems::Actions)
+                .in_set(ControlSystems::Act)
+                .ambiguous_with(PlanSystems::Actions),
+        )
+    }
+}
+
+/// The built-in actions, listed once: the vocabulary and the systems.
+macro_rules! built_in {
+    ($($action:ident),* $(,)?) => {
+        /// The built-in vocabulary.
+        pub fn built_in_vocabulary() -> Vocabulary {
+            let mut v = Vocabulary::default();
+            $(v.add($action::DEF, TypeId::of::<$action>());)*
+            v
+        }
+
+        /// Add every built-in action to an app.
+        pub fn add_built_in(app: &mut App) {
+            $(app.add_action::<$action>();)*
+        }
+    };
+}
+
+built_in!(
+    GrabBall,
+    FollowBall,
+    GoToDefendPoint,
+    RotateToDefendPoint,
+    FaceBall,
+    Wiggle,
+    OpenGrabbers,
+    GoToStaticBall,
+    TurnToCatchPoint,
+    PassAction,
+    Shoot,
+    Hold,
+    Brake,
+    KickForward,
+    FollowBallOnGoalLine,
+);
+
+/// ABI SPIN for a team-frame turn (counter-clockwise positive): clockwise
+/// arc-minutes, so the sign flips.
+pub fn spin(turn: f64) -> Instruction {
+    Instruction::Spin((-turn.to_degrees() * 60.0).round().clamp(-32768.0, 32767.0) as i16)
+}
+
+/// ABI STRAIT for a sideways move, mm to the right.
+pub fn strait(mm: f64) -> Instruction {
+    Instruction::Strait(mm.round().clamp(-32768.0, 32767.0) as i16)
+}
+
+/// A sideways move and its delay.
+pub fn moving(mm: f64, timing: &Timing) -> Order {
+    Order {
+        instructions: vec![strait(mm)],
+        delay: timing.move_delay(mm),
+    }
+}
+
+/// A turn unless the rotation threshold accepts the heading error.
+pub fn turn_unless_accepted(error: f64, memory: &mut Memory) -> Option<f64> {
+    (!memory.threshold.accept(error)).then_some(error)
+}
+
+/// A turn (or none, when the threshold accepted) and its delay.
+pub fn turning(turn: Option<f64>, timing: &Timing) -> Order {
+    match turn {
+        Some(t) => Order {
+            instructions: vec![spin(t)],
+            delay: timing.turn_delay(t),
+        },
+        None => Order {
+            instructions: Vec::new(),
+            delay: timing.no_turn,
+        },
+    }
+}
+
+/// The heading from the robot towards a point.
+pub fn heading_to(s: &Situation, target: glam::DVec2) -> f64 {
+    let d = target - s.me.at;
+    d.y.atan2(d.x)
+}
+
+/// Aim at `target`, then kick for `kick_time` seconds.
+pub fn aim_and_kick(s: &Situation, target: glam::DVec2, kick_time: f64, timing: &Timing) -> Order {
+    let t = wrap_angle(heading_to(s, target) - s.me.heading);
+    let ms = (kick_time * 1000.0).round().clamp(1.0, 65535.0) as u16;
+    Order {
+        instructions: vec![spin(t), Instruction::Kick(ms)],
+        delay: timing.turn_delay(t) + timing.kick_wait,
+    }
+}
+
+/// Turn (unless the threshold accepts the heading) and move sideways onto
+/// the catch-point. After an overshoot the same catch-point is kept while
+/// the ball stays where it was; otherwise a new one is chosen.
+pub fn approach_catch_point(
+    s: &Situation,
+    distance: f64,
+    timing: &Timing,
+    memory: &mut Memory,
+) -> Order {
+    use super::geometry::{choose_catch, strait_towards};
+    let ball = s.ball_or_their_goal();
+    let (point, face) = match memory.catch_point {
+        Some((point, for_ball)) if (for_ball - ball).length() < distance / 2.0 => {
+            let d = ball - point;
+            (point, d.y.atan2(d.x))
+        }
+        _ => match choose_catch(s.me.at, s.me.heading, ball, distance) {
+            Some(c) => {
+                memory.catch_point = Some((c.point, ball));
+                (c.point, c.heading)
+            }
+            // Inside the catch circle: step away sideways first.
+            None => return moving(-distance, timing),
+        },
+    };
+    let mut instructions = Vec::new();
+    let mut delay = 0.0;
+    let mut heading = s.me.heading;
+    if let Some(t) = turn_unless_accepted(wrap_angle(face - s.me.heading), memory) {
+        instructions.push(spin(t));
+        delay += timing.turn_delay(t);
+        heading = face;
+    }
+    let mm = strait_towards(s.me.at, heading, point);
+    instructions.push(strait(mm));
+    Order {
+        instructions,
+        delay: delay + timing.move_delay(mm),
+    }
+}

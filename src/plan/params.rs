@@ -1,0 +1,193 @@
+//! The params every plan needs, typed: the delay model, stale braking, the rotation threshold and the beliefs.
+//!
+//! The compiler fills these from the plan's `params` (checking each one's
+//! unit), so nothing reads a param by name at run time. The shipped
+//! values (`plans/common.ron`) are the 2016 planner's.
+
+use super::geometry::RotationThreshold;
+use super::vocabulary::Kind;
+
+/// When decisions come and how long each action is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// The first decision, after start-up, s.
+    pub first_decision: f64,
+    /// The delay after an action that sets none, and when no action applies, s.
+    pub default_delay: f64,
+    /// A turn's fixed part, s.
+    pub turn_base: f64,
+    /// A turn's part for every started 45 degrees, s.
+    pub turn_per_45: f64,
+    /// The delay of a turn action that needs no turn, s.
+    pub no_turn: f64,
+    /// A short move's delay, s.
+    pub move_time: f64,
+    /// Moves longer than this take `move_time_far`, mm.
+    pub move_far: f64,
+    /// A far move's delay, s.
+    pub move_time_far: f64,
+    /// Moves longer than this take `move_time_farthest`, mm.
+    pub move_farthest: f64,
+    /// The farthest moves' delay, s.
+    pub move_time_farthest: f64,
+    /// Opening the grabbers, s.
+    pub open_time: f64,
+    /// The whole close sequence, s.
+    pub close_time: f64,
+    /// The wait after a kick, on top of the turn before it, s.
+    pub kick_wait: f64,
+    /// A robot that is not seen is sent BRAKE for this long, s.
+    pub stale_brake: f64,
+    /// ... and again this often while it stays unseen, s.
+    pub stale_every: f64,
+    /// The rotation acceptance threshold at its start, radians.
+    pub rotation_threshold: f64,
+    /// Its growth after each miss, radians.
+    pub rotation_threshold_step: f64,
+    /// It grows only while below this, radians.
+    pub rotation_threshold_max: f64,
+}
+
+impl Timing {
+    /// The params, in the order of the fields.
+    pub const PARAMS: [(&'static str, Kind); 18] = [
+        ("first_decision", Kind::Time),
+        ("default_delay", Kind::Time),
+        ("turn_base", Kind::Time),
+        ("turn_per_45", Kind::Time),
+        ("no_turn", Kind::Time),
+        ("move_time", Kind::Time),
+        ("move_far", Kind::Length),
+        ("move_time_far", Kind::Time),
+        ("move_farthest", Kind::Length),
+        ("move_time_farthest", Kind::Time),
+        ("open_time", Kind::Time),
+        ("close_time", Kind::Time),
+        ("kick_wait", Kind::Time),
+        ("stale_brake", Kind::Time),
+        ("stale_every", Kind::Time),
+        ("rotation_threshold", Kind::Angle),
+        ("rotation_threshold_step", Kind::Angle),
+        ("rotation_threshold_max", Kind::Angle),
+    ];
+
+    /// From values in the order of [`Timing::PARAMS`].
+    pub fn from_values(v: [f64; 18]) -> Timing {
+        Timing {
+            first_decision: v[0],
+            default_delay: v[1],
+            turn_base: v[2],
+            turn_per_45: v[3],
+            no_turn: v[4],
+            move_time: v[5],
+            move_far: v[6],
+            move_time_far: v[7],
+            move_farthest: v[8],
+            move_time_farthest: v[9],
+            open_time: v[10],
+            close_time: v[11],
+            kick_wait: v[12],
+            stale_brake: v[13],
+            stale_every: v[14],
+            rotation_threshold: v[15],
+            rotation_threshold_step: v[16],
+            rotation_threshold_max: v[17],
+        }
+    }
+
+    /// A turn's delay: the fixed part plus a part for every started 45 degrees.
+    pub fn turn_delay(&self, turn: f64) -> f64 {
+        self.turn_base + self.turn_per_45 * (turn.abs().to_degrees() / 45.0).ceil()
+    }
+
+    /// A sideways move's delay, by its length.
+    pub fn move_delay(&self, mm: f64) -> f64 {
+        match mm.abs() {
+            d if d > self.move_farthest => self.move_time_farthest,
+            d if d > self.move_far => self.move_time_far,
+            _ => self.move_time,
+        }
+    }
+
+    /// A fresh rotation threshold.
+    pub fn threshold(&self) -> RotationThreshold {
+        RotationThreshold::new(
+            self.rotation_threshold,
+            self.rotation_threshold_step,
+            self.rotation_threshold_max,
+        )
+    }
+}
+
+/// What Assess believes and derives, besides what it sees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Beliefs {
+    /// The catch zone's length ahead of the robot, mm.
+    pub catch_zone_length: f64,
+    /// Its width, mm.
+    pub catch_zone_width: f64,
+    /// With closed grabbers, the ball counts as held within the catch
+    /// zone's length plus this (or when it is not seen), mm.
+    pub has_ball_margin: f64,
+    /// The ball moves at this speed or more, mm/s.
+    pub ball_static: f64,
+    /// The defending semicircle's radius, mm.
+    pub defend_radius: f64,
+    /// The defending point's angle from the goal line, at least, radians.
+    pub defend_angle_min: f64,
+    /// ... and at most, radians.
+    pub defend_angle_max: f64,
+}
+
+impl Beliefs {
+    /// The params, in the order of the fields.
+    pub const PARAMS: [(&'static str, Kind); 7] = [
+        ("catch_zone_length", Kind::Length),
+        ("catch_zone_width", Kind::Length),
+        ("has_ball_margin", Kind::Length),
+        ("ball_static", Kind::Speed),
+        ("defend_radius", Kind::Length),
+        ("defend_angle_min", Kind::Angle),
+        ("defend_angle_max", Kind::Angle),
+    ];
+
+    /// From values in the order of [`Beliefs::PARAMS`].
+    pub fn from_values(v: [f64; 7]) -> Beliefs {
+        Beliefs {
+            catch_zone_length: v[0],
+            catch_zone_width: v[1],
+            has_ball_margin: v[2],
+            ball_static: v[3],
+            defend_radius: v[4],
+            defend_angle_min: v[5],
+            defend_angle_max: v[6],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed() -> Timing {
+        let mut v = [0.0; 18];
+        let given = [
+            4.0, 1.0, 0.25, 0.5, 0.25, 1.0, 500.0, 1.5, 750.0, 2.0, 0.5, 1.3, 0.5, 1.0, 1.0, 0.1,
+            0.07, 0.3,
+        ];
+        v.copy_from_slice(&given);
+        Timing::from_values(v)
+    }
+
+    #[test]
+    fn the_seed_delays_follow_section_7_1() {
+        let t = seed();
+        assert_eq!(t.turn_delay(0.0), 0.25);
+        assert_eq!(t.turn_delay(10f64.to_radians()), 0.75);
+        assert_eq!(t.turn_delay(-50f64.to_radians()), 1.25);
+        assert_eq!(t.move_delay(100.0), 1.0);
+        assert_eq!(t.move_delay(-600.0), 1.5);
+        assert_eq!(t.move_delay(800.0), 2.0);
+        assert_eq!(t.threshold().value, 0.1);
+    }
+}

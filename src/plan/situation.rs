@@ -1,0 +1,365 @@
+//! What one of our robots' planner knows this tick, and whether each precondition holds.
+//!
+//! Assess writes a [`Situation`] per robot we control, once a tick, from the
+//! world's components and the plan's beliefs ([`Situation::assess`]).
+//! Decide, Act and the console read it and recompute nothing. Team frame:
+//! our goal at -x.
+
+use bevy_ecs::prelude::Component;
+use glam::DVec2;
+
+use super::geometry::{self, right_of, unit};
+use super::logic::{Atom, Cond};
+use super::params::Beliefs;
+use super::spec::GameStateSpec;
+use crate::world::Freshness;
+use crate::world::geometry::wrap_angle;
+
+/// A robot as the planner sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotFacts {
+    /// Team-frame position, mm.
+    pub at: DVec2,
+    /// Team-frame heading, radians.
+    pub heading: f64,
+}
+
+/// The ball as the planner sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallFacts {
+    /// Team-frame position, mm.
+    pub at: DVec2,
+    /// Team-frame velocity, mm/s.
+    pub velocity: DVec2,
+}
+
+/// A goal as the planner sees it (from its entity).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GoalFacts {
+    /// The centre of its mouth, team frame, mm.
+    pub centre: DVec2,
+    /// The mouth's width, mm.
+    pub mouth: f64,
+}
+
+/// What Assess sees of the world for one robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Seen {
+    /// The game state.
+    pub state: GameStateSpec,
+    /// The robot, and how fresh its track is.
+    pub me: RobotFacts,
+    /// Its track's freshness.
+    pub freshness: Freshness,
+    /// Whether it believes its grabbers open.
+    pub grabbers_open: bool,
+    /// Its teammate, if seen.
+    pub mate: Option<RobotFacts>,
+    /// The ball, if seen.
+    pub ball: Option<BallFacts>,
+    /// Our goal.
+    pub our_goal: GoalFacts,
+    /// Theirs.
+    pub their_goal: GoalFacts,
+}
+
+/// Every fact a precondition, an interrupt or an action reads.
+#[derive(Debug, Clone, PartialEq, Component)]
+pub struct Situation {
+    /// The game state.
+    pub state: GameStateSpec,
+    /// The robot.
+    pub me: RobotFacts,
+    /// How fresh the robot's track is (a stale robot is braked, not decided for).
+    pub freshness: Freshness,
+    /// Whether it believes its grabbers open.
+    pub grabbers_open: bool,
+    /// Whether it believes it holds the ball: closed grabbers, and the ball
+    /// unseen or within the catch zone's length plus the margin.
+    pub has_ball: bool,
+    /// Its teammate, if seen.
+    pub mate: Option<RobotFacts>,
+    /// The opponents seen.
+    pub opponents: Vec<RobotFacts>,
+    /// The ball, if seen.
+    pub ball: Option<BallFacts>,
+    /// Whether the ball moves (at `ball_static` or faster).
+    pub ball_moving: bool,
+    /// Whether the ball is in the robot's catch zone.
+    pub ball_in_catch_zone: bool,
+    /// Our goal.
+    pub our_goal: GoalFacts,
+    /// Theirs.
+    pub their_goal: GoalFacts,
+    /// The defending point.
+    pub defend_point: DVec2,
+    /// No other robot is nearer the ball.
+    pub nearest_to_ball: bool,
+}
+
+impl Default for Situation {
+    fn default() -> Situation {
+        Situation {
+            state: GameStateSpec::Stopped,
+            me: RobotFacts::default(),
+            freshness: Freshness::Unseen,
+            grabbers_open: true,
+            has_ball: false,
+            mate: None,
+            opponents: Vec::new(),
+            ball: None,
+            ball_moving: false,
+            ball_in_catch_zone: false,
+            our_goal: GoalFacts::default(),
+            their_goal: GoalFacts::default(),
+            defend_point: DVec2::ZERO,
+            nearest_to_ball: false,
+        }
+    }
+}
+
+impl Situation {
+    /// Derive the facts from what is seen, with the plan's beliefs.
+    pub fn assess(seen: Seen, opponents: Vec<RobotFacts>, b: &Beliefs) -> Situation {
+        let Seen {
+            state,
+            me,
+            freshness,
+            grabbers_open,
+            mate,
+            ball,
+            our_goal,
+            their_goal,
+        } = seen;
+        let ball_in_catch_zone = ball.is_some_and(|ball| {
+            let d = ball.at - me.at;
+            let ahead = d.dot(unit(me.heading));
+            let aside = d.dot(right_of(me.heading)).abs();
+            (0.0..=b.catch_zone_length).contains(&ahead) && aside <= b.catch_zone_width / 2.0
+        });
+        let has_ball = !grabbers_open
+            && ball.is_none_or(|ball| {
+                (ball.at - me.at).length() <= b.catch_zone_length + b.has_ball_margin
+            });
+        let (at, v) = ball.map_or((their_goal.centre, DVec2::ZERO), |b| (b.at, b.velocity));
+        let defend_point = geometry::defend_point(
+            our_goal.centre,
+            b.defend_radius,
+            at,
+            v,
+            b.defend_angle_min,
+            b.defend_angle_max,
+        );
+        let nearest_to_ball = ball.is_some_and(|ball| {
+            let mine = (ball.at - me.at).length();
+            mate.iter()
+                .chain(&opponents)
+                .all(|r| (ball.at - r.at).length() >= mine)
+        });
+        Situation {
+            state,
+            me,
+            freshness,
+            grabbers_open,
+            has_ball,
+            mate,
+            opponents,
+            ball,
+            ball_moving: ball.is_some_and(|ball| ball.velocity.length() >= b.ball_static.max(1.0)),
+            ball_in_catch_zone,
+            our_goal,
+            their_goal,
+            defend_point,
+            nearest_to_ball,
+        }
+    }
+
+    /// Where the ball is, or their goal when it is not seen.
+    pub fn ball_or_their_goal(&self) -> DVec2 {
+        self.ball.map_or(self.their_goal.centre, |b| b.at)
+    }
+
+    /// Whether `atom` holds.
+    pub fn holds(&self, atom: &Atom) -> bool {
+        let ball = self.ball;
+        let me = self.me;
+        match *atom {
+            Atom::CanCatchBall => self.ball_in_catch_zone,
+            Atom::GrabbersOpen => self.grabbers_open,
+            Atom::HasBall => self.has_ball,
+            Atom::NearKickedBall(d) => {
+                self.ball_moving && ball.is_some_and(|b| (b.at - me.at).length() <= d)
+            }
+            Atom::FacingDefendPoint(a) => turn_to_side(me, self.defend_point).abs() <= a,
+            Atom::FarFromDefendPoint(d) => (self.defend_point - me.at).length() > d,
+            Atom::FacingBall(a) => ball.is_some_and(|b| {
+                let d = b.at - me.at;
+                wrap_angle(d.y.atan2(d.x) - me.heading).abs() <= a
+            }),
+            Atom::BallStatic(v) => ball.is_some_and(|b| b.velocity.length() < v),
+            Atom::BallNearOurGoal(d) => {
+                ball.is_some_and(|b| (b.at - self.our_goal.centre).length() < d)
+            }
+            // Within `a` of straight at our goal line (-x).
+            Atom::BallHeadingToOurGoal(a) => {
+                self.ball_moving
+                    && ball.is_some_and(|b| {
+                        wrap_angle(b.velocity.y.atan2(b.velocity.x) - std::f64::consts::PI).abs()
+                            <= a
+                    })
+            }
+            Atom::FastestToBall => self.nearest_to_ball,
+            Atom::BallInOurHalf => ball.is_some_and(|b| b.at.x < 0.0),
+            Atom::BallSeen => ball.is_some(),
+            Atom::BallWithin(d) => ball.is_some_and(|b| (b.at - me.at).length() <= d),
+        }
+    }
+
+    /// Whether `cond` holds.
+    pub fn check(&self, cond: &Cond) -> bool {
+        cond.eval(self.state, &mut |a| self.holds(a))
+    }
+
+    /// The first part of `cond` that makes it false, for explanations.
+    pub fn why_not(&self, cond: &Cond) -> Option<String> {
+        if self.check(cond) {
+            return None;
+        }
+        Some(match cond {
+            Cond::Always => "never".into(),
+            Cond::Not(inner) => format!("not {}", describe(inner)),
+            Cond::All(list) => return list.iter().find_map(|c| self.why_not(c)),
+            Cond::Any(_) => format!("none of {}", describe(cond)),
+            Cond::GameState(s) => format!("GameState({s:?}) (it is {:?})", self.state),
+            Cond::Atom(a) => describe_atom(a),
+        })
+    }
+}
+
+/// The smaller turn that puts `target` on the robot's sideways axis.
+pub fn turn_to_side(me: RobotFacts, target: DVec2) -> f64 {
+    let d = target - me.at;
+    let towards = d.y.atan2(d.x);
+    let a = wrap_angle(towards - std::f64::consts::FRAC_PI_2 - me.heading);
+    let b = wrap_angle(towards + std::f64::consts::FRAC_PI_2 - me.heading);
+    if a.abs() <= b.abs() { a } else { b }
+}
+
+fn describe_atom(a: &Atom) -> String {
+    let deg = |r: f64| format!("{:.1} deg", r.to_degrees());
+    match *a {
+        Atom::NearKickedBall(d) => format!("NearKickedBall({d} mm)"),
+        Atom::FacingDefendPoint(r) => format!("FacingDefendPoint({})", deg(r)),
+        Atom::FarFromDefendPoint(d) => format!("FarFromDefendPoint({d} mm)"),
+        Atom::FacingBall(r) => format!("FacingBall({})", deg(r)),
+        Atom::BallStatic(v) => format!("BallStatic({v} mm/s)"),
+        Atom::BallNearOurGoal(d) => format!("BallNearOurGoal({d} mm)"),
+        Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
+        Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
+        other => format!("{other:?}"),
+    }
+}
+
+/// A condition in words.
+pub fn describe(cond: &Cond) -> String {
+    let list = |l: &[Cond]| l.iter().map(describe).collect::<Vec<_>>().join(", ");
+    match cond {
+        Cond::Always => "Always".into(),
+        Cond::Not(c) => format!("Not({})", describe(c)),
+        Cond::All(l) => format!("All([{}])", list(l)),
+        Cond::Any(l) => format!("Any([{}])", list(l)),
+        Cond::GameState(s) => format!("GameState({s:?})"),
+        Cond::Atom(a) => describe_atom(a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn beliefs() -> Beliefs {
+        Beliefs {
+            catch_zone_length: 250.0,
+            catch_zone_width: 175.0,
+            has_ball_margin: 100.0,
+            ball_static: 50.0,
+            defend_radius: 500.0,
+            defend_angle_min: 20f64.to_radians(),
+            defend_angle_max: 160f64.to_radians(),
+        }
+    }
+
+    fn seen(me: DVec2, heading: f64, ball: Option<DVec2>, open: bool) -> Seen {
+        Seen {
+            state: GameStateSpec::Normal,
+            me: RobotFacts { at: me, heading },
+            freshness: Freshness::Fresh,
+            grabbers_open: open,
+            mate: None,
+            ball: ball.map(|at| BallFacts {
+                at,
+                velocity: DVec2::ZERO,
+            }),
+            our_goal: GoalFacts {
+                centre: DVec2::new(-1455.0, 0.0),
+                mouth: 600.0,
+            },
+            their_goal: GoalFacts {
+                centre: DVec2::new(1455.0, 0.0),
+                mouth: 600.0,
+            },
+        }
+    }
+
+    #[test]
+    fn the_catch_zone_is_ahead_within_its_length_and_width() {
+        let b = beliefs();
+        let s = Situation::assess(
+            seen(DVec2::ZERO, 0.0, Some(DVec2::new(200.0, 50.0)), true),
+            vec![],
+            &b,
+        );
+        assert!(s.ball_in_catch_zone);
+        let s = Situation::assess(
+            seen(DVec2::ZERO, 0.0, Some(DVec2::new(-100.0, 0.0)), true),
+            vec![],
+            &b,
+        );
+        assert!(!s.ball_in_catch_zone, "behind");
+        let s = Situation::assess(
+            seen(DVec2::ZERO, 0.0, Some(DVec2::new(200.0, 100.0)), true),
+            vec![],
+            &b,
+        );
+        assert!(!s.ball_in_catch_zone, "aside");
+    }
+
+    #[test]
+    fn the_ball_is_held_with_closed_grabbers_near_it_or_unseen() {
+        let b = beliefs();
+        let near = Some(DVec2::new(340.0, 0.0));
+        assert!(Situation::assess(seen(DVec2::ZERO, 0.0, near, false), vec![], &b).has_ball);
+        assert!(!Situation::assess(seen(DVec2::ZERO, 0.0, near, true), vec![], &b).has_ball);
+        let far = Some(DVec2::new(360.0, 0.0));
+        assert!(!Situation::assess(seen(DVec2::ZERO, 0.0, far, false), vec![], &b).has_ball);
+        assert!(Situation::assess(seen(DVec2::ZERO, 0.0, None, false), vec![], &b).has_ball);
+    }
+
+    #[test]
+    fn the_nearest_robot_to_the_ball_is_known() {
+        let b = beliefs();
+        let ball = Some(DVec2::new(500.0, 0.0));
+        let them = vec![RobotFacts {
+            at: DVec2::new(1100.0, 0.0),
+            heading: 0.0,
+        }];
+        assert!(
+            Situation::assess(seen(DVec2::ZERO, 0.0, ball, true), them.clone(), &b).nearest_to_ball
+        );
+        let close = vec![RobotFacts {
+            at: DVec2::new(600.0, 0.0),
+            heading: 0.0,
+        }];
+        assert!(!Situation::assess(seen(DVec2::ZERO, 0.0, ball, true), close, &b).nearest_to_ball);
+    }
+}
