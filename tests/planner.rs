@@ -383,6 +383,24 @@ fn appendix_d2_and_d3_rows() {
     }
 }
 
+/// Moves our defender (team frame = pitch frame here) in an app.
+fn put_defender(app: &mut bevy_app::App, at: DVec2, heading: f64) {
+    let world = app.world_mut();
+    let mut robots = world.query::<(&Controlled, &mut Pose, &mut Heading)>();
+    for (c, mut pose, mut h) in robots.iter_mut(world) {
+        if c.link == Address::Defender {
+            *pose = Pose {
+                pitch: at,
+                team: at,
+            };
+            *h = Heading {
+                pitch: heading,
+                team: heading,
+            };
+        }
+    }
+}
+
 #[test]
 fn turning_to_a_catch_point_then_moving_onto_it() {
     let f = facts(
@@ -391,16 +409,21 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
         vec![robot(1200.0, 0.0, 180.0)],
     );
     let mut app = app_for(Role::Defender, &f);
+    // Appendix D.3: not facing the ball, so TurnToCatchPoint. Tangent
+    // points from (-600, 0) to the 150 mm circle face the ball at +-75.5
+    // degrees; from 90 the nearer is +75.5: a 14.5 degree clockwise turn
+    // (SPIN is clockwise positive), and only the turn.
     let d = decision_of(&mut app, Role::Defender);
-    // Tangent points from (-600, 0) to the 150 mm circle face the ball at
-    // +-75.5 degrees; from 90 the nearer is +75.5: a 14.5 degree clockwise
-    // turn (SPIN is clockwise positive), then 581 mm sideways.
-    let [Instruction::Spin(spin), Instruction::Strait(s)] = d.instructions[..] else {
+    assert_eq!(
+        d.explanation.as_ref().unwrap().action.as_deref(),
+        Some("TurnToCatchPoint")
+    );
+    let [Instruction::Spin(spin)] = d.instructions[..] else {
         panic!("{:?}", d.instructions)
     };
     assert!((spin - 869).abs() <= 2, "{spin}");
-    assert!((s.abs() - 581).abs() <= 2, "{s}");
-    // An overshoot: the robot went 120 mm too far; it moves back to the same point.
+    assert_eq!(d.explanation.unwrap().delay, 0.75);
+    // Turned: the heading is accepted, so it moves sideways onto the point.
     let world = app.world_mut();
     let (point, _) = world
         .query::<(&Controlled, &Memory)>()
@@ -409,22 +432,33 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
         .and_then(|(_, m)| m.catch_point)
         .unwrap();
     let face = (DVec2::ZERO - point).to_angle();
+    put_defender(&mut app, DVec2::new(-600.0, 0.0), face);
+    let d = decision_of(&mut app, Role::Defender);
+    let [Instruction::Strait(s)] = d.instructions[..] else {
+        panic!("{:?}", d.instructions)
+    };
+    assert!((s.abs() - 581).abs() <= 2, "{s}");
+    // An overshoot: the robot went 120 mm too far. It no longer faces the
+    // ball from there, but the kept catch-point's heading is still its
+    // own: no turn, and it moves back onto the same point.
     let beyond = point + tractor_crab::plan::geometry::right_of(face) * 120.0;
-    let mut robots = world.query::<(&Controlled, &mut Pose, &mut Heading)>();
-    for (c, mut pose, mut heading) in robots.iter_mut(world) {
-        if c.link == Address::Defender {
-            *pose = Pose {
-                pitch: beyond,
-                team: beyond,
-            };
-            *heading = Heading {
-                pitch: face,
-                team: face,
-            };
-        }
-    }
+    put_defender(&mut app, beyond, face);
     let d2 = decision_of(&mut app, Role::Defender);
     assert_eq!(d2.instructions, vec![Instruction::Strait(-120)]);
+    // Facing the still ball from afar: GoToStaticBall moves sideways
+    // (along this heading's axis) towards the point, without a turn.
+    let me = DVec2::new(-600.0, 0.0);
+    put_defender(&mut app, me, 0.0);
+    let d3 = decision_of(&mut app, Role::Defender);
+    assert_eq!(
+        d3.explanation.unwrap().action.as_deref(),
+        Some("GoToStaticBall")
+    );
+    let along = (point - me).dot(tractor_crab::plan::geometry::right_of(0.0));
+    assert_eq!(
+        d3.instructions,
+        vec![Instruction::Strait(along.round() as i16)]
+    );
 }
 
 // ---- In the ECS, Time stepped by hand. ----
@@ -541,24 +575,56 @@ fn last_decision(app: &mut bevy_app::App) -> Option<f64> {
         .and_then(|(_, clock)| clock.last_at)
 }
 
-#[test]
-fn a_ball_coming_at_our_goal_interrupts_but_not_more_than_every_2_s() {
-    let mut app = match_app(None);
-    // Our defender goes for a still ball in our half: a turn and a long
-    // sideways move, so its next decision is more than 2 s away.
+/// A plan whose only interrupt is its own: the ball within 400 mm, for
+/// the roles given, at most every 2 s; otherwise robots decide every 5 s.
+fn interrupt_plan(roles: &str) -> Plan {
+    let text = format!(
+        r#"(
+    extends: "common.ron",
+    robots: {{ 1: "defender", 2: "attacker" }},
+    params: {{ "default_delay": S(5.0) }},
+    interrupts: [(when: BallWithin(Mm(400)), at_most_every: S(2.0), roles: [{roles}])],
+    roles: {{
+        "defender": [(when: Always, goal: "Wait")],
+        "attacker": [(when: Always, goal: "Wait")],
+    }},
+    goals: {{ "Wait": [(when: Always, action: Hold)] }},
+)"#
+    );
+    plan::compile(&text, "plans/interrupt-test.ron").unwrap().0
+}
+
+/// The defender's first three decisions under `plan`, with the ball put
+/// next to it (and kept there) half a second after its first decision.
+fn decisions_with_the_ball_close(plan: Plan) -> Vec<f64> {
+    let mut app = headless_app(Duration::from_millis(40));
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            params: WorldParams {
+                vision_delay: 0.0,
+                ..WorldParams::default()
+            },
+            plan: Some(ActivePlan::new(plan, None)),
+            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
+        },
+    );
+    app.world_mut()
+        .write_message(tractor_crab::world::SetGameState(
+            tractor_crab::world::GameState::Normal,
+        ));
+    app.update();
     let me = (DVec2::new(-600.0, -700.0), 90f64.to_radians());
     let mut decisions = Vec::new();
-    let mut ball = DVec2::new(-200.0, 0.0);
-    let mut kicked_at = None;
-    for _ in 0..250 {
+    let mut ball = DVec2::new(600.0, 600.0);
+    let mut came_close = false;
+    for _ in 0..400 {
         let now = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        if let (Some(first), None) = (decisions.first().copied(), kicked_at)
-            && now >= first + 1.0
+        if let (Some(first), false) = (decisions.first().copied(), came_close)
+            && now >= first + 0.5
         {
-            kicked_at = Some(now);
-        }
-        if kicked_at.is_some() {
-            ball.x -= 300.0 * 0.04; // rolling at our goal, 300 mm/s
+            came_close = true;
+            ball = me.0 + DVec2::new(0.0, 300.0);
         }
         see(&mut app, ball, me);
         if let Some(t) = last_decision(&mut app)
@@ -566,32 +632,33 @@ fn a_ball_coming_at_our_goal_interrupts_but_not_more_than_every_2_s() {
         {
             decisions.push(t);
         }
-        if decisions.len() >= 2 {
+        if decisions.len() >= 3 {
             break;
         }
     }
-    let (first, second) = (decisions[0], decisions[1]);
-    let planned = {
-        let f = facts(
-            RobotFacts {
-                at: me.0,
-                heading: me.1,
-            },
-            Some((-200.0, 0.0, 0.0, 0.0)),
-            vec![],
+    decisions
+}
+
+#[test]
+fn a_plan_declared_interrupt_fires_no_sooner_than_its_rate_limit() {
+    let decisions = decisions_with_the_ball_close(interrupt_plan(r#""defender""#));
+    assert!((decisions[0] - 4.0).abs() < 0.05, "{decisions:?}");
+    // The ball came close 0.5 s after the first decision, but the interrupt
+    // waits for its 2 s; then it fires every 2 s while the ball stays,
+    // well before the 5 s delay.
+    assert_eq!(decisions.len(), 3, "{decisions:?}");
+    for w in decisions.windows(2) {
+        assert!(
+            w[1] - w[0] >= 2.0 - 1e-9 && w[1] - w[0] < 2.1,
+            "{decisions:?}"
         );
-        decision_of(&mut app_for(Role::Defender, &f), Role::Defender)
-            .explanation
-            .unwrap()
-            .delay
-    };
-    assert!(planned > 2.5, "the GetBall move is long: {planned}");
-    // Interrupted once the 2 s limit allowed, well before the planned delay.
-    assert!(
-        second - first >= 2.0 - 1e-9 && second - first < 2.1,
-        "{decisions:?}"
-    );
-    assert!(second - first < planned);
+    }
+    // The same interrupt for the attacker only: the defender waits its 5 s.
+    let decisions = decisions_with_the_ball_close(interrupt_plan(r#""attacker""#));
+    assert_eq!(decisions.len(), 3, "{decisions:?}");
+    for w in decisions.windows(2) {
+        assert!((w[1] - w[0] - 5.0).abs() < 0.05, "{decisions:?}");
+    }
 }
 
 #[test]

@@ -195,7 +195,7 @@ pub struct InterruptSpec {
     /// It fires only this long after the robot's last decision.
     pub at_most_every: Arg,
     /// The roles it applies to (all when left out).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "some")]
     pub roles: Option<Vec<String>>,
 }
 
@@ -205,7 +205,7 @@ pub struct InterruptSpec {
 pub struct PlanSpec {
     /// A plan file to start from, relative to this one; this file's entries
     /// replace its entries of the same name.
-    #[serde(default, deserialize_with = "some_string")]
+    #[serde(default, deserialize_with = "some")]
     pub extends: Option<String>,
     /// Which role each robot (radio target `1` or `2`) plays.
     #[serde(default)]
@@ -214,7 +214,7 @@ pub struct PlanSpec {
     #[serde(default)]
     pub params: IndexMap<String, Quantity>,
     /// Early decisions (when left out: the extended file's).
-    #[serde(default, deserialize_with = "some_list")]
+    #[serde(default, deserialize_with = "some")]
     pub interrupts: Option<Vec<InterruptSpec>>,
     /// Goal selection per role: ordered rules, the first that holds wins.
     #[serde(default)]
@@ -224,14 +224,11 @@ pub struct PlanSpec {
     pub goals: IndexMap<String, Vec<StepSpec>>,
 }
 
-fn some_list<'de, D: serde::Deserializer<'de>>(
+/// A value written plainly (`extends: "common.ron"`) for an optional field.
+fn some<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(
     d: D,
-) -> Result<Option<Vec<InterruptSpec>>, D::Error> {
-    Vec::deserialize(d).map(Some)
-}
-
-fn some_string<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
-    String::deserialize(d).map(Some)
+) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
 }
 
 #[cfg(test)]

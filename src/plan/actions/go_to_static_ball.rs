@@ -1,9 +1,11 @@
 //! `GoToStaticBall`: move sideways onto the catch-point of a still ball.
 
-use super::{Action, Args, Memory, Order, Situation, Timing, approach_catch_point};
+use super::{Action, Args, Memory, Order, Situation, Timing, catch_point, moving};
+use crate::plan::geometry::strait_towards;
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 
-/// Move sideways onto the catch-point.
+/// Move sideways onto the catch-point, without turning (appendix D.3: the
+/// robot already faces the ball).
 pub struct GoToStaticBall;
 
 const CATCH_DISTANCE: usize = 0;
@@ -11,7 +13,7 @@ const CATCH_DISTANCE: usize = 0;
 impl Action for GoToStaticBall {
     const DEF: ActionDef = ActionDef {
         name: "GoToStaticBall",
-        doc: "Move sideways onto the catch-point (kept after an overshoot while the ball stays put).",
+        doc: "Move sideways (no turn) onto the catch-point, kept after an overshoot while the ball stays put.",
         args: &[ArgDef::new(
             "catch_distance",
             Kind::Length,
@@ -20,6 +22,38 @@ impl Action for GoToStaticBall {
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
-        approach_catch_point(s, args[CATCH_DISTANCE], timing, memory)
+        match catch_point(s, args[CATCH_DISTANCE], timing, memory) {
+            Ok((point, _)) => moving(strait_towards(s.me.at, s.me.heading, point), timing),
+            Err(step_away) => step_away,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{memory, situation, timing};
+    use super::*;
+    use crate::protocol::Instruction;
+    use glam::DVec2;
+
+    #[test]
+    fn it_moves_sideways_onto_the_catch_point_without_turning() {
+        // At (-600, 0), already facing the ball from the nearer catch-point
+        // (75.5 degrees), with the ball at the origin: the point is 581 mm
+        // along the sideways axis, and there is no turn.
+        let s = situation(DVec2::new(-600.0, 0.0), 75.5, Some(DVec2::ZERO));
+        let mut m = memory();
+        let o = GoToStaticBall::act(
+            &s,
+            &Args([150.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            &timing(),
+            &mut m,
+        );
+        let [Instruction::Strait(mm)] = o.instructions[..] else {
+            panic!("{:?}", o.instructions)
+        };
+        assert!((mm.abs() - 581).abs() <= 3, "{mm}");
+        assert_eq!(o.delay, 1.5, "a move over 500 mm");
+        assert!(m.catch_point.is_some(), "the point is remembered");
     }
 }

@@ -18,7 +18,7 @@ impl Action for GrabBall {
         memory.catch_point = None;
         Order {
             instructions: vec![Instruction::GrabberClose],
-            delay: timing.default_delay,
+            delay: timing.close_time,
         }
     }
 }

@@ -198,43 +198,32 @@ pub fn aim_and_kick(s: &Situation, target: glam::DVec2, kick_time: f64, timing: 
     }
 }
 
-/// Turn (unless the threshold accepts the heading) and move sideways onto
-/// the catch-point. After an overshoot the same catch-point is kept while
-/// the ball stays where it was; otherwise a new one is chosen.
-pub fn approach_catch_point(
+/// The catch-point to approach and the heading that faces the ball from
+/// it. After an overshoot the same point is kept while the ball stays
+/// within half the catch distance of where it was; otherwise the point
+/// needing the smaller turn is chosen (and remembered). Inside the catch
+/// circle there is none: the order steps away sideways first.
+pub fn catch_point(
     s: &Situation,
     distance: f64,
     timing: &Timing,
     memory: &mut Memory,
-) -> Order {
-    use super::geometry::{choose_catch, strait_towards};
+) -> Result<(glam::DVec2, f64), Order> {
     let ball = s.ball_or_their_goal();
-    let (point, face) = match memory.catch_point {
+    match memory.catch_point {
         Some((point, for_ball)) if (for_ball - ball).length() < distance / 2.0 => {
             let d = ball - point;
-            (point, d.y.atan2(d.x))
+            Ok((point, d.y.atan2(d.x)))
         }
-        _ => match choose_catch(s.me.at, s.me.heading, ball, distance) {
+        _ => match super::geometry::choose_catch(s.me.at, s.me.heading, ball, distance) {
             Some(c) => {
                 memory.catch_point = Some((c.point, ball));
-                (c.point, c.heading)
+                Ok((c.point, c.heading))
             }
-            // Inside the catch circle: step away sideways first.
-            None => return moving(-distance, timing),
+            None => Err(moving(-distance, timing)),
         },
-    };
-    let mut instructions = Vec::new();
-    let mut delay = 0.0;
-    let mut heading = s.me.heading;
-    if let Some(t) = turn_unless_accepted(wrap_angle(face - s.me.heading), memory) {
-        instructions.push(spin(t));
-        delay += timing.turn_delay(t);
-        heading = face;
-    }
-    let mm = strait_towards(s.me.at, heading, point);
-    instructions.push(strait(mm));
-    Order {
-        instructions,
-        delay: delay + timing.move_delay(mm),
     }
 }
+
+#[cfg(test)]
+mod testing;
