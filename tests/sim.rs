@@ -398,3 +398,40 @@ fn the_teams_clocks_are_the_simulated_clock() {
         );
     }
 }
+
+#[test]
+fn a_simulated_match_takes_in_an_edited_plan() {
+    // `crab --plan P --sim` watches P (and what it extends), as a real
+    // match does; headless matches keep theirs fixed.
+    let dir = std::env::temp_dir().join(format!("crab-sim-reload-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.ron");
+    std::fs::copy("plans/common.ron", dir.join("common.ron")).unwrap();
+    std::fs::copy("plans/defend_drill.ron", &path).unwrap();
+    let mut c = config(1, "plans/defend_drill.ron");
+    c.ours = plan(path.to_str().unwrap());
+    c.ours_path = Some(path.clone());
+    let mut m = Match::new(c).unwrap();
+    run(&mut m, 1.0);
+    let active = |m: &Match| {
+        let a = m.teams[0]
+            .app
+            .world()
+            .resource::<tractor_crab::plan::reload::ActivePlan>();
+        (a.reloads, a.plan.beliefs.defend_radius)
+    };
+    assert_eq!(active(&m), (0, 500.0));
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let text = std::fs::read_to_string(dir.join("common.ron"))
+        .unwrap()
+        .replace("\"defend_radius\": Mm(500)", "\"defend_radius\": Mm(650)");
+    std::fs::write(dir.join("common.ron"), text).unwrap();
+    // The compile runs beside the match; simulated time goes on meanwhile.
+    let start = std::time::Instant::now();
+    while active(&m).0 == 0 {
+        run(&mut m, 0.5);
+        assert!(start.elapsed().as_secs() < 20, "no reload came");
+    }
+    assert_eq!(active(&m), (1, 650.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}

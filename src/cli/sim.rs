@@ -164,6 +164,8 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     config.our_goal = cli.goal.unwrap_or(Side::Left);
     config.seed = f.seed.unwrap_or(1);
     config.camera = f.camera_mode.unwrap_or_default();
+    // Edits to our plan (and the files it extends) are taken in as in a real match.
+    config.ours_path = Some(ours.clone());
     let ours_color = config.our_color;
     println!(
         "simulated match: {} ({:?}) against {} ({:?}), seed {}, {} s halves, {speed}x real time, camera {:?}",

@@ -136,7 +136,11 @@ impl Plugin for ConsolePlugin {
             .init_resource::<FrameClock>()
             .add_systems(
                 PreUpdate,
-                apply_console_requests.in_set(ControlSystems::Ingest),
+                // Both write game-state messages: the operator's typed
+                // commands of a tick go first, then the page's.
+                apply_console_requests
+                    .in_set(ControlSystems::Ingest)
+                    .after(crate::world::operator::OperatorSystems::Commands),
             )
             .add_systems(
                 Update,

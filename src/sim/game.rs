@@ -51,6 +51,9 @@ pub struct MatchConfig {
     pub sim: SimParams,
     /// Our plan.
     pub ours: Plan,
+    /// Our plan's file, watched for hot reload (none: the plan is fixed,
+    /// as in headless matches, which must replay exactly).
+    pub ours_path: Option<std::path::PathBuf>,
     /// The opponents' plan.
     pub theirs: Plan,
     /// Our colour.
@@ -77,6 +80,7 @@ impl MatchConfig {
             world,
             sim,
             ours,
+            ours_path: None,
             theirs,
             our_color: TeamColor::Blue,
             our_goal: Side::Left,
@@ -161,6 +165,7 @@ impl Match {
             world,
             sim,
             ours,
+            ours_path,
             theirs,
             our_color,
             our_goal,
@@ -184,7 +189,10 @@ impl Match {
         } else {
             other(our_color)
         };
-        for (color, plan) in [(our_color, ours), (other(our_color), theirs)] {
+        for (color, plan, path) in [
+            (our_color, ours, ours_path),
+            (other(our_color), theirs, None),
+        ] {
             let goal = if color == left {
                 Side::Left
             } else {
@@ -219,7 +227,7 @@ impl Match {
                 MatchSetup {
                     params: world.clone(),
                     radios: Radios(radios),
-                    plan: Some(ActivePlan::new(plan, None)),
+                    plan: Some(ActivePlan::new(plan, path)),
                     ..MatchSetup::new(color, goal, pitch.clone())
                 },
             );

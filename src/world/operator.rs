@@ -128,9 +128,18 @@ impl Plugin for OperatorPlugin {
         });
         app.insert_resource(OperatorInput(rx)).add_systems(
             PreUpdate,
-            apply_operator_commands.in_set(ControlSystems::Ingest),
+            apply_operator_commands
+                .in_set(OperatorSystems::Commands)
+                .in_set(ControlSystems::Ingest),
         );
     }
+}
+
+/// The operator input's systems, for other plugins to order against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, SystemSet)]
+pub enum OperatorSystems {
+    /// Ingest: typed commands into game-state and side-switch messages.
+    Commands,
 }
 
 /// Turn the operator's lines into messages (and log changes, and the stop).

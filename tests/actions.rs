@@ -1,0 +1,382 @@
+//! The planner's stages in a headless app: Assess writes the `Situation`
+//! from synthetic detections, each action's system sends its instructions
+//! and sets its delay, and an action only a test defines is added with one
+//! registration.
+
+use std::path::Path;
+use std::time::Duration;
+
+use glam::DVec2;
+use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
+use tractor_crab::plan::actions::{Action, AddAction};
+use tractor_crab::plan::compile::Args;
+use tractor_crab::plan::decision::{DecisionClock, LastDecision, Memory, Order};
+use tractor_crab::plan::explain::{decide_now, scene_app};
+use tractor_crab::plan::params::Timing;
+use tractor_crab::plan::reload::ActivePlan;
+use tractor_crab::plan::scene::Scene;
+use tractor_crab::plan::situation::Situation;
+use tractor_crab::plan::spec::GameStateSpec;
+use tractor_crab::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use tractor_crab::plan::{self, Plan};
+use tractor_crab::protocol::{Address, Instruction};
+use tractor_crab::world::{
+    BallDetection, Controlled, Detections, Freshness, Pitch, PlateColor, RobotDetection, Side,
+    TeamColor, WorldParams,
+};
+
+fn game() -> Plan {
+    plan::load(Path::new("plans/game.ron")).unwrap().0
+}
+
+#[test]
+fn assess_writes_each_robots_situation_from_detections() {
+    // Yellow defends the right goal: the team frame is the pitch frame
+    // turned half a turn.
+    let mut app = headless_app(Duration::from_millis(40));
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            params: WorldParams {
+                vision_delay: 0.0,
+                ..WorldParams::default()
+            },
+            plan: Some(ActivePlan::new(game(), None)),
+            ..MatchSetup::new(TeamColor::Yellow, Side::Right, Pitch::built_in(0).unwrap())
+        },
+    );
+    app.update();
+    let pitch = app.world().resource::<Pitch>().clone();
+    let k = (pitch.spec.camera.height - pitch.spec.camera.plate_height) / pitch.spec.camera.height;
+    let seen_at = |p: DVec2| pitch.nadir + (p - pitch.nadir) / k;
+    for _ in 0..10 {
+        let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64() + 0.04;
+        let plate = |team, plate, at: DVec2, heading| RobotDetection {
+            team,
+            plate,
+            px: DVec2::ZERO,
+            mm: seen_at(at),
+            heading,
+        };
+        app.world_mut().write_message(Detections {
+            captured_at: t,
+            // 100 mm in front of our defender, which faces our own goal.
+            ball: Some(BallDetection {
+                px: DVec2::ZERO,
+                mm: DVec2::new(900.0, 0.0),
+            }),
+            robots: vec![
+                plate(
+                    TeamColor::Yellow,
+                    PlateColor::Green,
+                    DVec2::new(1000.0, 0.0),
+                    180f64.to_radians(),
+                ),
+                plate(
+                    TeamColor::Yellow,
+                    PlateColor::Pink,
+                    DVec2::new(-300.0, 400.0),
+                    0.0,
+                ),
+                plate(
+                    TeamColor::Blue,
+                    PlateColor::Green,
+                    DVec2::new(-1000.0, 0.0),
+                    0.0,
+                ),
+            ],
+        });
+        app.update();
+    }
+    let world = app.world_mut();
+    let s = world
+        .query::<(&Controlled, &Situation)>()
+        .iter(world)
+        .find(|(c, _)| c.link == Address::Defender)
+        .map(|(_, s)| s.clone())
+        .unwrap();
+    assert_eq!(s.state, GameStateSpec::Stopped);
+    assert_eq!(s.freshness, Freshness::Fresh);
+    // Team frame: our goal at -x.
+    assert!(
+        (s.me.at - DVec2::new(-1000.0, 0.0)).length() < 1.0,
+        "{:?}",
+        s.me
+    );
+    assert!(s.me.heading.abs() < 1e-6, "facing their goal in our frame");
+    let ball = s.ball.unwrap();
+    assert!((ball.at - DVec2::new(-900.0, 0.0)).length() < 1.0);
+    assert!(s.ball_in_catch_zone && !s.has_ball && s.grabbers_open);
+    assert!(s.nearest_to_ball);
+    assert_eq!(s.opponents.len(), 1, "the one opponent seen");
+    assert!((s.mate.unwrap().at - DVec2::new(300.0, -400.0)).length() < 1.0);
+    // The goals come from their entities, in the team frame.
+    assert_eq!(s.our_goal.centre, DVec2::new(-pitch.spec.length / 2.0, 0.0));
+    assert_eq!(
+        s.their_goal.centre,
+        DVec2::new(pitch.spec.length / 2.0, 0.0)
+    );
+    assert_eq!(s.our_goal.mouth, pitch.spec.goal_mouth);
+    // The defending point for a still ball: on the 500 mm semicircle, on
+    // the line from our goal to the ball, clamped to 20 degrees.
+    assert!(((s.defend_point - s.our_goal.centre).length() - 500.0).abs() < 1e-6);
+}
+
+/// A scene for one defender, the ball and an opponent, blue on the left
+/// (the team frame is the pitch frame).
+fn scene(me: (f64, f64, f64), ball: (f64, f64, f64, f64), grabbers: &str, state: &str) -> Scene {
+    Scene::parse(
+        &format!(
+            "(state: {state}, our_color: blue, our_goal: left,
+              ball: Some((at: ({}, {}), velocity: ({}, {}))),
+              robots: [
+                (team: blue, plate: green, at: ({}, {}), heading: {}, grabbers: {grabbers}),
+                (team: yellow, plate: green, at: (1200, 800), heading: 180),
+              ])",
+            ball.0, ball.1, ball.2, ball.3, me.0, me.1, me.2
+        ),
+        "scene",
+    )
+    .unwrap()
+}
+
+fn decide(plan: &Plan, scene: &Scene) -> LastDecision {
+    decide_now(&mut scene_app(
+        plan,
+        scene,
+        &Pitch::built_in(0).unwrap(),
+        &WorldParams::default(),
+    ))
+    .into_iter()
+    .find(|(a, _)| *a == Address::Defender)
+    .unwrap()
+    .1
+}
+
+/// A plan whose defender always takes `action`.
+fn only(action: &str) -> Plan {
+    let text = format!(
+        r#"(
+    extends: "common.ron",
+    robots: {{ 1: "defender", 2: "attacker" }},
+    roles: {{ "defender": [(when: Always, goal: "Do")], "attacker": [(when: Always, goal: "Do")] }},
+    goals: {{ "Do": [(when: Always, action: {action})] }},
+)"#
+    );
+    plan::compile(&text, "plans/only.ron")
+        .unwrap_or_else(|e| panic!("{action}: {e}"))
+        .0
+}
+
+/// What an action is checked with: robot (x, y, heading), ball (x, y, vx,
+/// vy), grabbers, what it must send, its delay.
+type Row = (
+    &'static str,
+    (f64, f64, f64),
+    (f64, f64, f64, f64),
+    &'static str,
+    fn(&[Instruction]) -> bool,
+    f64,
+);
+
+#[test]
+fn each_action_system_sends_its_instructions_and_sets_its_delay() {
+    use Instruction::*;
+    let still = (0.0, 0.0, 0.0, 0.0);
+    let here = (-955.0, -600.0, 0.0);
+    let rows: [Row; 15] = [
+        (
+            "GrabBall",
+            here,
+            still,
+            "open",
+            |i| i == [GrabberClose],
+            1.3,
+        ),
+        (
+            "OpenGrabbers",
+            here,
+            still,
+            "closed",
+            |i| i == [GrabberOpen],
+            0.5,
+        ),
+        ("Hold", here, still, "open", |i| i.is_empty(), 1.0),
+        ("Brake", here, still, "open", |i| i == [Brake(1000)], 1.0),
+        (
+            "Brake(brake_time: S(0.25))",
+            here,
+            still,
+            "open",
+            |i| i == [Brake(250)],
+            1.0,
+        ),
+        // Defending point (-955, 0): 600 mm to the left of a robot facing +x.
+        (
+            "GoToDefendPoint",
+            here,
+            still,
+            "open",
+            |i| i == [Strait(-600)],
+            1.5,
+        ),
+        // Facing +y, the point straight ahead: a quarter turn to put it aside.
+        (
+            "RotateToDefendPoint",
+            (-955.0, -600.0, 90.0),
+            still,
+            "open",
+            |i| matches!(i, [Spin(_)]),
+            1.25,
+        ),
+        (
+            "FaceBall",
+            (-955.0, 0.0, 90.0),
+            still,
+            "open",
+            |i| i == [Spin(5400)],
+            1.25,
+        ),
+        // Wiggle: 75 mm to the right of the point first.
+        (
+            "Wiggle",
+            (-955.0, 0.0, 0.0),
+            still,
+            "open",
+            |i| i == [Strait(75)],
+            1.0,
+        ),
+        (
+            "Wiggle(wiggle_amplitude: Mm(40))",
+            (-955.0, 0.0, 0.0),
+            still,
+            "open",
+            |i| i == [Strait(40)],
+            1.0,
+        ),
+        // A ball rolling at 300 mm/s along y = 300 past a robot facing +y.
+        (
+            "FollowBall",
+            (-1000.0, 0.0, 90.0),
+            (-800.0, 300.0, -300.0, 0.0),
+            "open",
+            |i| matches!(i, [Strait(_)]),
+            1.0,
+        ),
+        // 200 mm off our goal line (-1255), level with the ball at y = 300.
+        (
+            "FollowBallOnGoalLine",
+            (-1255.0, 0.0, 0.0),
+            (0.0, 300.0, 0.0, 0.0),
+            "open",
+            |i| i == [Strait(-300)],
+            1.0,
+        ),
+        // Facing their goal already: no turn, then the kick; 0.25 s + 0.5 s.
+        (
+            "Shoot",
+            (0.0, 0.0, 0.0),
+            (80.0, 0.0, 0.0, 0.0),
+            "closed",
+            |i| i == [Spin(0), Kick(100)],
+            0.75,
+        ),
+        (
+            "KickForward(kick_time: S(0.2))",
+            (0.0, 0.0, 90.0),
+            (0.0, 80.0, 0.0, 0.0),
+            "closed",
+            |i| i == [Spin(5400), Kick(200)],
+            1.75,
+        ),
+        // No teammate seen: the pass goes towards their goal.
+        (
+            "PassAction",
+            (0.0, 0.0, 0.0),
+            (80.0, 0.0, 0.0, 0.0),
+            "closed",
+            |i| i == [Spin(0), Kick(100)],
+            0.75,
+        ),
+    ];
+    for (action, me, ball, grabbers, check, delay) in rows {
+        let d = decide(&only(action), &scene(me, ball, grabbers, "Normal"));
+        let e = d.explanation.clone().unwrap();
+        assert!(check(&d.instructions), "{action}: {:?}", d.instructions);
+        assert!(
+            (e.delay - delay).abs() < 1e-9,
+            "{action}: delay {} not {delay}",
+            e.delay
+        );
+    }
+}
+
+/// An action only this test defines: spin on the spot for `turns` turns.
+struct Celebrate;
+
+impl Action for Celebrate {
+    const DEF: ActionDef = ActionDef {
+        name: "Celebrate",
+        doc: "Spin on the spot.",
+        args: &[ArgDef::new("turns", Kind::Count, "How many whole turns.")],
+    };
+
+    fn act(_: &Situation, args: &Args, timing: &Timing, _: &mut Memory) -> Order {
+        Order {
+            instructions: vec![Instruction::Spin((args[0] * -21600.0) as i16)],
+            delay: timing.default_delay * 2.0,
+        }
+    }
+}
+
+#[test]
+fn an_action_from_outside_is_one_type_and_one_registration() {
+    let text = r#"(
+    extends: "common.ron",
+    robots: { 1: "defender", 2: "attacker" },
+    roles: { "defender": [(when: Always, goal: "Party")], "attacker": [(when: Always, goal: "Party")] },
+    goals: { "Party": [(when: Always, action: Celebrate(turns: Count(1)))] },
+)"#;
+    // The built-in vocabulary does not know it ...
+    let err = plan::compile(text, "plans/party.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("unknown action `Celebrate`"), "{err}");
+    // ... a vocabulary with it compiles the plan, with its argument checked.
+    let mut vocabulary = tractor_crab::plan::actions::built_in_vocabulary();
+    vocabulary.add(Celebrate::DEF, std::any::TypeId::of::<Celebrate>());
+    let err = plan::compile_with(
+        &text.replace("Count(1)", "Mm(1)"),
+        "plans/party.ron",
+        &vocabulary,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("Celebrate argument `turns` takes a number (Count)"),
+        "{err}"
+    );
+    let (p, _) = plan::compile_with(text, "plans/party.ron", &vocabulary).unwrap();
+    // The app gets its system with one registration.
+    let mut app = scene_app(
+        &p,
+        &scene((0.0, 0.0, 0.0), (500.0, 0.0, 0.0, 0.0), "open", "Normal"),
+        &Pitch::built_in(0).unwrap(),
+        &WorldParams::default(),
+    );
+    app.add_action::<Celebrate>();
+    let d = decide_now(&mut app)
+        .into_iter()
+        .find(|(a, _)| *a == Address::Defender)
+        .unwrap()
+        .1;
+    assert_eq!(d.instructions, vec![Instruction::Spin(-21600)]);
+    assert_eq!(d.explanation.unwrap().delay, 2.0);
+    let world = app.world_mut();
+    assert!(
+        world
+            .query::<&DecisionClock>()
+            .iter(world)
+            .all(|c| c.last_at.is_some())
+    );
+}
