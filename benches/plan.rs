@@ -1,7 +1,8 @@
 //! Criterion benchmark of one planner decision: the defender of
 //! plans/game.ron in a Defend scene, through the planner's own systems
 //! (Assess, Decide, Act) in a headless app; its teammate is assessed but
-//! not due.
+//! not due. `plan/decide_defender` is a whole app tick with the decision,
+//! `plan/decide_defender_stages` the Update schedule (the stages) alone.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -34,9 +35,9 @@ fn decision(c: &mut Criterion) {
         &WorldParams::default(),
     );
     app.update();
-    let due = |app: &mut bevy_app::App| {
+    let mut clocks = app.world_mut().query::<(&Controlled, &mut DecisionClock)>();
+    let mut due = |app: &mut bevy_app::App| {
         let world = app.world_mut();
-        let mut clocks = world.query::<(&Controlled, &mut DecisionClock)>();
         for (c, mut clock) in clocks.iter_mut(world) {
             clock.next_at = if c.link == Address::Defender {
                 f64::NEG_INFINITY
@@ -46,10 +47,20 @@ fn decision(c: &mut Criterion) {
             clock.last_at = None;
         }
     };
+    // The whole app tick, as a match runs it (bevy's schedules included).
     c.bench_function("plan/decide_defender", |b| {
         b.iter(|| {
             due(&mut app);
             app.update();
+            black_box(&mut app);
+        })
+    });
+    // The Update schedule only: the stages Smooth, Assess, Decide and Act,
+    // where the decision is made.
+    c.bench_function("plan/decide_defender_stages", |b| {
+        b.iter(|| {
+            due(&mut app);
+            app.world_mut().run_schedule(bevy_app::Update);
             black_box(&mut app);
         })
     });

@@ -142,7 +142,11 @@ fn decision_of(app: &mut bevy_app::App, role: Role) -> LastDecision {
 fn choice(role: Role, f: &Facts) -> (String, Option<String>, Vec<Instruction>) {
     let d = decision_of(&mut app_for(role, f), role);
     let e = d.explanation.expect("explained");
-    (e.goal, e.action, d.instructions)
+    (
+        e.goal.to_string(),
+        e.action.map(String::from),
+        d.instructions,
+    )
 }
 
 fn goal_and_action(role: Role, f: &Facts) -> (String, String) {
@@ -415,7 +419,7 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
     // (SPIN is clockwise positive), and only the turn.
     let d = decision_of(&mut app, Role::Defender);
     assert_eq!(
-        d.explanation.as_ref().unwrap().action.as_deref(),
+        d.explanation.as_ref().unwrap().action,
         Some("TurnToCatchPoint")
     );
     let [Instruction::Spin(spin)] = d.instructions[..] else {
@@ -445,20 +449,44 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
     put_defender(&mut app, beyond, face);
     let d2 = decision_of(&mut app, Role::Defender);
     assert_eq!(d2.instructions, vec![Instruction::Strait(-120)]);
-    // Facing the still ball from afar: GoToStaticBall moves sideways
-    // (along this heading's axis) towards the point, without a turn.
-    let me = DVec2::new(-600.0, 0.0);
-    put_defender(&mut app, me, 0.0);
+    // From further away (1000 mm) the same: a turn, then, once the heading
+    // is accepted, the sideways move onto the point, sqrt(1000^2 - 150^2)
+    // = 989 mm. Turned for its catch-point the robot does not face the ball
+    // (it moves across it), so appendix D.3's GoToStaticBall, which needs
+    // FacingBall, does not apply here (its unit tests cover it).
+    let far = Facts {
+        mate: None,
+        ..facts(
+            robot(-1000.0, 0.0, 90.0),
+            Some((0.0, 0.0, 0.0, 0.0)),
+            vec![robot(1200.0, 0.0, 180.0)],
+        )
+    };
+    let mut app = app_for(Role::Defender, &far);
+    let d = decision_of(&mut app, Role::Defender);
+    assert!(
+        matches!(d.instructions[..], [Instruction::Spin(_)]),
+        "{:?}",
+        d.instructions
+    );
+    let world = app.world_mut();
+    let (point, _) = world
+        .query::<(&Controlled, &Memory)>()
+        .iter(world)
+        .find(|(c, _)| c.link == Address::Defender)
+        .and_then(|(_, m)| m.catch_point)
+        .unwrap();
+    put_defender(
+        &mut app,
+        DVec2::new(-1000.0, 0.0),
+        (DVec2::ZERO - point).to_angle(),
+    );
     let d3 = decision_of(&mut app, Role::Defender);
-    assert_eq!(
-        d3.explanation.unwrap().action.as_deref(),
-        Some("GoToStaticBall")
-    );
-    let along = (point - me).dot(tractor_crab::plan::geometry::right_of(0.0));
-    assert_eq!(
-        d3.instructions,
-        vec![Instruction::Strait(along.round() as i16)]
-    );
+    assert_eq!(d3.explanation.unwrap().action, Some("TurnToCatchPoint"));
+    let [Instruction::Strait(s)] = d3.instructions[..] else {
+        panic!("{:?}", d3.instructions)
+    };
+    assert!((s.abs() - 989).abs() <= 2, "{s}");
 }
 
 // ---- In the ECS, Time stepped by hand. ----
@@ -682,11 +710,19 @@ fn a_changed_plan_is_swapped_in_and_a_broken_one_keeps_the_old() {
     // (bounded: a reload that never comes fails the test).
     let settle = |app: &mut bevy_app::App, reloads: u64, errors: bool| {
         let start = std::time::Instant::now();
+        let mut seen_compiling = false;
         loop {
             app.update();
             let active = app.world().resource::<ActivePlan>();
+            // The tick that starts the compile returns before it is done:
+            // the old plan is still in use while the compile runs.
+            if active.compiling() {
+                assert_eq!(active.reloads, reloads, "swapped in only by a later tick");
+                seen_compiling = true;
+            }
             let done = active.reloads > reloads || (errors && active.last_error.is_some());
             if done && !active.compiling() {
+                assert!(seen_compiling, "the compile ran off the tick");
                 break;
             }
             assert!(start.elapsed() < Duration::from_secs(20), "no reload came");

@@ -58,7 +58,7 @@ fn the_game_plan_follows_figure_3() {
         .unwrap()
         .rules
         .iter()
-        .map(|r| p.goals[r.goal].name.as_str())
+        .map(|r| p.goals[r.goal].name.as_ref())
         .collect();
     assert_eq!(
         goals,
@@ -78,7 +78,8 @@ fn the_game_plan_follows_figure_3() {
     assert!((p.timing.rotation_threshold - 0.1).abs() < 1e-3);
     assert_eq!(p.beliefs.defend_radius, 500.0);
     assert_eq!(p.timing.close_time, 1.3);
-    assert_eq!(p.file_names, ["plans/common.ron", "plans/game.ron"]);
+    let files: Vec<&str> = p.file_names.iter().map(|f| f.as_ref()).collect();
+    assert_eq!(files, ["plans/common.ron", "plans/game.ron"]);
     assert_eq!(p.interrupts.len(), 1);
     assert_eq!(p.interrupts[0].at_most_every, 2.0);
 }
@@ -295,4 +296,30 @@ fn crab_check_prints_summaries_or_errors() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown_param.ron:19:20:"));
+}
+
+#[test]
+fn the_plan_reference_names_every_action_argument_and_planner_param() {
+    let doc = std::fs::read_to_string("docs/plans.md").unwrap();
+    for entry in tractor_crab::plan::actions::built_in_vocabulary().entries() {
+        assert!(
+            doc.contains(&format!("`{}`", entry.def.name)),
+            "{}",
+            entry.def.name
+        );
+        for arg in entry.def.args {
+            assert!(
+                doc.contains(&format!("`{}`", arg.name)),
+                "{}: {}",
+                entry.def.name,
+                arg.name
+            );
+        }
+    }
+    let planner = tractor_crab::plan::params::Timing::PARAMS
+        .iter()
+        .chain(&tractor_crab::plan::params::Beliefs::PARAMS);
+    for (name, _) in planner {
+        assert!(doc.contains(&format!("`{name}`")), "{name}");
+    }
 }

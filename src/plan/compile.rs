@@ -11,6 +11,7 @@
 
 use std::any::TypeId;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use indexmap::IndexMap;
 
@@ -58,13 +59,15 @@ pub struct Step {
     pub kind: TypeId,
     /// Its arguments.
     pub args: Args,
+    /// What each node of `when` says when it is the part that fails (preorder).
+    pub reasons: Vec<Arc<str>>,
 }
 
 /// A goal, compiled.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Goal {
     /// Its name.
-    pub name: String,
+    pub name: Arc<str>,
     /// Its steps in order.
     pub steps: Vec<Step>,
 }
@@ -73,7 +76,7 @@ pub struct Goal {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Role {
     /// Its name, e.g. `defender`.
-    pub name: String,
+    pub name: Arc<str>,
     /// Its rules, first match wins.
     pub rules: Vec<Rule>,
 }
@@ -104,7 +107,7 @@ pub struct Plan {
     /// Every file it was read from, base first (hot reload watches them).
     pub files: Vec<PathBuf>,
     /// The files' names, base first, for explanations.
-    pub file_names: Vec<String>,
+    pub file_names: Vec<Arc<str>>,
     /// The params, in run-time units (mm, radians, seconds, mm/s), as merged.
     pub params: IndexMap<String, (Kind, f64)>,
     /// The delay model, stale braking and the rotation threshold.
@@ -132,7 +135,7 @@ impl Plan {
 
     /// A role by name.
     pub fn role(&self, name: &str) -> Option<&Role> {
-        self.roles.iter().find(|r| r.name == name)
+        self.roles.iter().find(|r| &*r.name == name)
     }
 }
 
@@ -270,7 +273,10 @@ pub fn compile_files(
     let plan = Plan {
         origin: files[last].source.origin.clone(),
         files: files.iter().filter_map(|f| f.path.clone()).collect(),
-        file_names: files.iter().map(|f| f.source.origin.clone()).collect(),
+        file_names: files
+            .iter()
+            .map(|f| Arc::from(f.source.origin.as_str()))
+            .collect(),
         params: ctx
             .params
             .iter()
@@ -283,7 +289,23 @@ pub fn compile_files(
         goals,
         interrupts,
     };
-    let warnings = check(&ctx, &plan, &role_specs, &goal_specs)?;
+    let mut warnings = check(&ctx, &plan, &role_specs, &goal_specs)?;
+    if !plan.roles.is_empty() {
+        for robot in [Address::Defender, Address::Attacker] {
+            if plan.role_of(robot).is_none() {
+                let at = files[last].spans.section("robots");
+                let (line, column) = files[last].source.position(at);
+                warnings.push(Warning {
+                    file: files[last].source.origin.clone(),
+                    line,
+                    column,
+                    message: format!(
+                        "robot {robot} plays no role, so it is sent nothing; give it one in `robots`"
+                    ),
+                });
+            }
+        }
+    }
     Ok((plan, warnings))
 }
 
@@ -341,6 +363,7 @@ fn compile_goal(
             };
         }
         steps.push(Step {
+            reasons: logic::failure_labels(&when),
             when,
             action: def.name,
             kind: entry.kind,
@@ -348,7 +371,7 @@ fn compile_goal(
         });
     }
     Ok(Goal {
-        name: name.to_string(),
+        name: name.into(),
         steps,
     })
 }
@@ -382,7 +405,7 @@ fn compile_role(
         });
     }
     Ok(Role {
-        name: name.to_string(),
+        name: name.into(),
         rules,
     })
 }

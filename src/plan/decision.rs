@@ -7,6 +7,7 @@
 //! [`Explanation`]. The stages fill them in the order of [`PlanSystems`].
 
 use std::any::TypeId;
+use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -35,6 +36,17 @@ pub enum PlanSystems {
     Record,
     /// Act: the instructions out as messages.
     Send,
+}
+
+/// Whether any robot decides this tick (written by `decision_due`): the
+/// later Decide and Act sets run only then, so a tick with no decision
+/// costs a few checks, not a system per action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Resource)]
+pub struct Deciding(pub bool);
+
+/// The run condition of the sets after `Due`.
+pub fn anyone_deciding(deciding: Res<Deciding>) -> bool {
+    deciding.0
 }
 
 /// When a robot decides.
@@ -67,9 +79,9 @@ pub struct CurrentGoal {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Considered {
     /// The action.
-    pub action: String,
+    pub action: &'static str,
     /// The precondition that failed, or `None` for the one taken.
-    pub failed: Option<String>,
+    pub failed: Option<Arc<str>>,
 }
 
 /// The action the goal's steps chose, with its arguments.
@@ -132,23 +144,44 @@ pub struct Grabbers {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Explanation {
     /// The role.
-    pub role: String,
+    pub role: Arc<str>,
     /// The rule that chose the goal, from 1.
     pub rule: usize,
     /// Its line.
     pub rule_line: usize,
     /// Its file.
-    pub rule_file: String,
+    pub rule_file: Arc<str>,
     /// The goal.
-    pub goal: String,
+    pub goal: Arc<str>,
     /// The actions considered, in order, up to the one taken.
     pub considered: Vec<Considered>,
     /// The action taken, if any applied.
-    pub action: Option<String>,
-    /// The instructions sent, in the text syntax.
-    pub instructions: String,
+    pub action: Option<&'static str>,
+    /// The instructions sent (in the text syntax when shown).
+    pub instructions: SentText,
     /// Seconds until the next decision.
     pub delay: f64,
+}
+
+/// Instructions shown in the text syntax (`(nothing)` for none), formatted
+/// only when shown.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct SentText(pub Vec<Instruction>);
+
+impl std::fmt::Display for SentText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.is_empty() {
+            f.write_str("(nothing)")
+        } else {
+            f.write_str(&crate::protocol::text::format(&self.0))
+        }
+    }
+}
+
+impl Serialize for SentText {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 /// The last decision of a robot, and when it was made.

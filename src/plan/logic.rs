@@ -74,6 +74,15 @@ impl Cond {
         }
     }
 
+    /// How many nodes it has.
+    pub fn size(&self) -> usize {
+        match self {
+            Cond::Not(c) => 1 + c.size(),
+            Cond::All(l) | Cond::Any(l) => 1 + l.iter().map(Cond::size).sum::<usize>(),
+            _ => 1,
+        }
+    }
+
     fn atoms<'a>(&'a self, out: &mut Vec<&'a Atom>) {
         match self {
             Cond::Not(c) => c.atoms(out),
@@ -82,6 +91,58 @@ impl Cond {
             _ => {}
         }
     }
+}
+
+/// A precondition about the world in words, with its argument in the file's units.
+pub fn describe_atom(a: &Atom) -> String {
+    let deg = |r: f64| format!("{:.1} deg", r.to_degrees());
+    match *a {
+        Atom::NearKickedBall(d) => format!("NearKickedBall({d} mm)"),
+        Atom::FacingDefendPoint(r) => format!("FacingDefendPoint({})", deg(r)),
+        Atom::FarFromDefendPoint(d) => format!("FarFromDefendPoint({d} mm)"),
+        Atom::FacingBall(r) => format!("FacingBall({})", deg(r)),
+        Atom::BallStatic(v) => format!("BallStatic({v} mm/s)"),
+        Atom::BallNearOurGoal(d) => format!("BallNearOurGoal({d} mm)"),
+        Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
+        Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
+        other => format!("{other:?}"),
+    }
+}
+
+/// A condition in words.
+pub fn describe(cond: &Cond) -> String {
+    let list = |l: &[Cond]| l.iter().map(describe).collect::<Vec<_>>().join(", ");
+    match cond {
+        Cond::Always => "Always".into(),
+        Cond::Not(c) => format!("Not({})", describe(c)),
+        Cond::All(l) => format!("All([{}])", list(l)),
+        Cond::Any(l) => format!("Any([{}])", list(l)),
+        Cond::GameState(s) => format!("GameState({s:?})"),
+        Cond::Atom(a) => describe_atom(a),
+    }
+}
+
+/// What each node of a condition says when it is the part that fails, in
+/// preorder: compiled once, so an explanation costs no formatting.
+pub fn failure_labels(cond: &Cond) -> Vec<std::sync::Arc<str>> {
+    fn walk(c: &Cond, out: &mut Vec<std::sync::Arc<str>>) {
+        out.push(match c {
+            Cond::Always => "never".into(),
+            Cond::Not(inner) => format!("not {}", describe(inner)).into(),
+            Cond::Any(_) => format!("none of {}", describe(c)).into(),
+            Cond::All(_) => describe(c).into(),
+            Cond::GameState(s) => format!("GameState({s:?})").into(),
+            Cond::Atom(a) => describe_atom(a).into(),
+        });
+        match c {
+            Cond::Not(inner) => walk(inner, out),
+            Cond::All(l) | Cond::Any(l) => l.iter().for_each(|x| walk(x, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::with_capacity(cond.size());
+    walk(cond, &mut out);
+    out
 }
 
 /// Beyond this many distinct atoms the checks are skipped (2^n cases).

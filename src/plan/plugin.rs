@@ -12,19 +12,21 @@
 //! | Act | `Record` | [`record_decisions`] | next decision time, `LastDecision` with its explanation |
 //! | Act | `Send` | [`send_actions`] | `SendInstructions` out; believed grabbers follow |
 
+use std::sync::Arc;
+
 use bevy_app::{App, Plugin, PreUpdate, Update};
 use bevy_ecs::prelude::*;
 use bevy_time::Time;
 
 use super::decision::{
-    ChosenAction, Considered, CurrentGoal, Decided, DecisionClock, Explanation, Grabbers,
-    LastDecision, Memory, Order, PlanSystems,
+    ChosenAction, Considered, CurrentGoal, Decided, Deciding, DecisionClock, Explanation, Grabbers,
+    LastDecision, Memory, Order, PlanSystems, SentText, anyone_deciding,
 };
 use super::reload::{ActivePlan, reload_plan};
 use super::situation::{BallFacts, GoalFacts, RobotFacts, Seen, Situation};
 use super::spec::GameStateSpec;
 use crate::comms::SendInstructions;
-use crate::protocol::{Instruction, text};
+use crate::protocol::Instruction;
 use crate::schedule::ControlSystems;
 use crate::world::{
     Ball, Controlled, Freshness, GameState, Goal, Heading, Pose, Robot, Sides, Team, Tracking,
@@ -38,6 +40,7 @@ pub struct PlanPlugin;
 impl Plugin for PlanPlugin {
     fn build(&self, app: &mut App) {
         app.add_message::<SendInstructions>()
+            .init_resource::<Deciding>()
             .configure_sets(
                 PreUpdate,
                 PlanSystems::Reload.in_set(ControlSystems::Ingest),
@@ -52,15 +55,19 @@ impl Plugin for PlanPlugin {
                 Update,
                 (
                     PlanSystems::Due,
-                    PlanSystems::SelectGoal,
-                    PlanSystems::SelectAction,
+                    PlanSystems::SelectGoal.run_if(anyone_deciding),
+                    PlanSystems::SelectAction.run_if(anyone_deciding),
                 )
                     .chain()
                     .in_set(ControlSystems::Decide),
             )
             .configure_sets(
                 Update,
-                (PlanSystems::Actions, PlanSystems::Record, PlanSystems::Send)
+                (
+                    PlanSystems::Actions.run_if(anyone_deciding),
+                    PlanSystems::Record.run_if(anyone_deciding),
+                    PlanSystems::Send,
+                )
                     .chain()
                     .in_set(ControlSystems::Act),
             )
@@ -175,10 +182,14 @@ pub fn assess_situations(
             .clone()
             .find(|(.., ours)| *ours)
             .map(|(_, p, h, ..)| facts(p, h));
-        let opponents = others
-            .filter(|(.., ours)| !*ours)
-            .map(|(_, p, h, ..)| facts(p, h))
-            .collect();
+        // The last tick's list, refilled: no allocation once it has room.
+        let mut opponents = std::mem::take(&mut situation.opponents);
+        opponents.clear();
+        opponents.extend(
+            others
+                .filter(|(.., ours)| !*ours)
+                .map(|(_, p, h, ..)| facts(p, h)),
+        );
         *situation = Situation::assess(
             Seen {
                 state: state_spec(*state),
@@ -202,10 +213,12 @@ pub fn assess_situations(
 pub fn decision_due(
     time: Res<Time>,
     plan: Res<ActivePlan>,
+    mut deciding: ResMut<Deciding>,
     mut robots: Query<(&Controlled, &Situation, &mut DecisionClock, &mut Decided)>,
 ) {
     let now = time.elapsed_secs_f64();
     let plan = &plan.plan;
+    let mut any = false;
     for (controlled, situation, mut clock, mut decided) in &mut robots {
         clock.due = false;
         if situation.freshness != Freshness::Fresh {
@@ -234,7 +247,9 @@ pub fn decision_due(
                     && situation.check(&i.when)
             });
         clock.due = due || interrupted;
+        any |= clock.due;
     }
+    deciding.set_if_neq(Deciding(any));
 }
 
 /// The goal of each robot that decides: the first of its role's rules that holds.
@@ -285,10 +300,12 @@ pub fn select_actions(
         chosen.action = None;
         chosen.considered.clear();
         for step in &goal.steps {
-            let failed = situation.why_not(&step.when);
+            let failed = situation
+                .failing(&step.when)
+                .map(|i| step.reasons[i].clone());
             let taken = failed.is_none();
             chosen.considered.push(Considered {
-                action: step.action.to_string(),
+                action: step.action,
                 failed,
             });
             if taken {
@@ -325,29 +342,26 @@ pub fn record_decisions(
             instructions: Vec::new(),
             delay: plan.timing.default_delay,
         });
+        let none = || Arc::<str>::from("");
         let role = plan
             .role_of(controlled.link)
-            .map_or("", |r| plan.roles[r].name.as_str());
+            .map_or_else(none, |r| plan.roles[r].name.clone());
         let explanation = Explanation {
-            role: role.to_string(),
+            role,
             rule: current.rule,
             rule_line: current.line,
             rule_file: plan
                 .file_names
                 .get(current.file)
                 .cloned()
-                .unwrap_or_default(),
+                .unwrap_or_else(none),
             goal: plan
                 .goals
                 .get(current.goal)
-                .map_or(String::new(), |g| g.name.clone()),
+                .map_or_else(none, |g| g.name.clone()),
             considered: chosen.considered.clone(),
-            action: chosen.action.map(|(name, _)| name.to_string()),
-            instructions: if order.instructions.is_empty() {
-                "(nothing)".into()
-            } else {
-                text::format(&order.instructions)
-            },
+            action: chosen.action.map(|(name, _)| name),
+            instructions: SentText(order.instructions.clone()),
             delay: order.delay,
         };
         tracing::debug!(

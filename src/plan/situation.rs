@@ -220,18 +220,24 @@ impl Situation {
         cond.eval(self.state, &mut |a| self.holds(a))
     }
 
-    /// The first part of `cond` that makes it false, for explanations.
-    pub fn why_not(&self, cond: &Cond) -> Option<String> {
+    /// The part of `cond` that makes it false, as its index in the
+    /// condition's nodes in preorder (the compiled step's `reasons` name it).
+    pub fn failing(&self, cond: &Cond) -> Option<usize> {
         if self.check(cond) {
             return None;
         }
         Some(match cond {
-            Cond::Always => "never".into(),
-            Cond::Not(inner) => format!("not {}", describe(inner)),
-            Cond::All(list) => return list.iter().find_map(|c| self.why_not(c)),
-            Cond::Any(_) => format!("none of {}", describe(cond)),
-            Cond::GameState(s) => format!("GameState({s:?}) (it is {:?})", self.state),
-            Cond::Atom(a) => describe_atom(a),
+            Cond::All(list) => {
+                let mut at = 1;
+                for c in list {
+                    if let Some(i) = self.failing(c) {
+                        return Some(at + i);
+                    }
+                    at += c.size();
+                }
+                0
+            }
+            _ => 0,
         })
     }
 }
@@ -243,34 +249,6 @@ pub fn turn_to_side(me: RobotFacts, target: DVec2) -> f64 {
     let a = wrap_angle(towards - std::f64::consts::FRAC_PI_2 - me.heading);
     let b = wrap_angle(towards + std::f64::consts::FRAC_PI_2 - me.heading);
     if a.abs() <= b.abs() { a } else { b }
-}
-
-fn describe_atom(a: &Atom) -> String {
-    let deg = |r: f64| format!("{:.1} deg", r.to_degrees());
-    match *a {
-        Atom::NearKickedBall(d) => format!("NearKickedBall({d} mm)"),
-        Atom::FacingDefendPoint(r) => format!("FacingDefendPoint({})", deg(r)),
-        Atom::FarFromDefendPoint(d) => format!("FarFromDefendPoint({d} mm)"),
-        Atom::FacingBall(r) => format!("FacingBall({})", deg(r)),
-        Atom::BallStatic(v) => format!("BallStatic({v} mm/s)"),
-        Atom::BallNearOurGoal(d) => format!("BallNearOurGoal({d} mm)"),
-        Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
-        Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
-        other => format!("{other:?}"),
-    }
-}
-
-/// A condition in words.
-pub fn describe(cond: &Cond) -> String {
-    let list = |l: &[Cond]| l.iter().map(describe).collect::<Vec<_>>().join(", ");
-    match cond {
-        Cond::Always => "Always".into(),
-        Cond::Not(c) => format!("Not({})", describe(c)),
-        Cond::All(l) => format!("All([{}])", list(l)),
-        Cond::Any(l) => format!("Any([{}])", list(l)),
-        Cond::GameState(s) => format!("GameState({s:?})"),
-        Cond::Atom(a) => describe_atom(a),
-    }
 }
 
 #[cfg(test)]

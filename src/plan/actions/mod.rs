@@ -21,7 +21,6 @@ use super::reload::ActivePlan;
 use super::situation::Situation;
 use super::vocabulary::{ActionDef, Vocabulary};
 use crate::protocol::Instruction;
-use crate::schedule::ControlSystems;
 use crate::world::geometry::wrap_angle;
 
 mod brake;
@@ -88,8 +87,8 @@ pub fn run_action<A: Action>(
 /// Adding actions to an app with the planner.
 pub trait AddAction {
     /// Add action `A`: its vocabulary entry and its system in
-    /// [`PlanSystems::Actions`]. Plans compiled with the app's
-    /// [`Vocabulary`] may then use it.
+    /// [`PlanSystems::Actions`] (which the planner's plugin puts in Act).
+    /// Plans compiled with the app's [`Vocabulary`] may then use it.
     fn add_action<A: Action>(&mut self) -> &mut Self;
 }
 
@@ -103,7 +102,6 @@ impl AddAction for App {
             Update,
             run_action::<A>
                 .in_set(PlanSystems::Actions)
-                .in_set(ControlSystems::Act)
                 .ambiguous_with(PlanSystems::Actions),
         )
     }
