@@ -23,6 +23,7 @@ use super::vocabulary::{ActionDef, Vocabulary};
 use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
 
+mod approach_catch_point;
 mod brake;
 mod face_ball;
 mod follow_ball;
@@ -39,6 +40,7 @@ mod shoot;
 mod turn_to_catch_point;
 mod wiggle;
 
+pub use approach_catch_point::ApproachCatchPoint;
 pub use brake::Brake;
 pub use face_ball::FaceBall;
 pub use follow_ball::FollowBall;
@@ -140,6 +142,7 @@ built_in!(
     Brake,
     KickForward,
     FollowBallOnGoalLine,
+    ApproachCatchPoint,
 );
 
 /// ABI SPIN for a team-frame turn (counter-clockwise positive): clockwise
