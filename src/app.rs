@@ -2,7 +2,18 @@
 //!
 //! The stages themselves are [`crate::schedule`]'s; this module only puts
 //! the plugins together ([`add_match_plugins`], [`live_app`]), so no plugin
-//! imports it.
+//! imports it. Every system of a match, by stage (docs/architecture.md
+//! says what each does):
+//!
+//! | stage | systems (plugin) |
+//! |---|---|
+//! | Ingest | `ingest_radios` (comms), `ingest_vision` (vision), `apply_operator_commands` (operator), `apply_console_requests` (console), `reload_plan` (plan), `begin_shutdown` (shutdown) |
+//! | Smooth | `switch_sides`, `smooth_detections` (world), `note_frames` (console) |
+//! | Assess | `apply_game_state`, `end_restart_when_ball_moves` (world), `attach_planners`, `assess_situations` (plan) |
+//! | Decide | `decision_due`, `select_goals`, `select_actions` (plan) |
+//! | Act | `run_action::<A>` for each action, `record_decisions`, `send_actions` (plan), `note_actions` (console) |
+//! | Transmit | `transmit_instructions` (comms) |
+//! | Report | `publish_snapshot` (console), `finish_shutdown` (shutdown) |
 
 use std::time::Duration;
 
