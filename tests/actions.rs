@@ -3,17 +3,16 @@
 //! and sets its delay, and an action only a test defines is added with one
 //! registration.
 
+mod common;
+
 use std::path::Path;
-use std::time::Duration;
 
 use glam::DVec2;
-use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
 use tractor_crab::plan::actions::{Action, AddAction};
 use tractor_crab::plan::compile::Args;
 use tractor_crab::plan::decision::{DecisionClock, LastDecision, Memory, Order};
 use tractor_crab::plan::explain::{decide_now, scene_app};
 use tractor_crab::plan::params::Timing;
-use tractor_crab::plan::reload::ActivePlan;
 use tractor_crab::plan::scene::Scene;
 use tractor_crab::plan::situation::Situation;
 use tractor_crab::plan::spec::GameStateSpec;
@@ -33,18 +32,7 @@ fn game() -> Plan {
 fn assess_writes_each_robots_situation_from_detections() {
     // Yellow defends the right goal: the team frame is the pitch frame
     // turned half a turn.
-    let mut app = headless_app(Duration::from_millis(40));
-    add_match_plugins(
-        &mut app,
-        MatchSetup {
-            params: WorldParams {
-                vision_delay: 0.0,
-                ..WorldParams::default()
-            },
-            plan: Some(ActivePlan::new(game(), None)),
-            ..MatchSetup::new(TeamColor::Yellow, Side::Right, Pitch::built_in(0).unwrap())
-        },
-    );
+    let mut app = common::planned_app(game(), None, TeamColor::Yellow, Side::Right);
     app.update();
     let pitch = app.world().resource::<Pitch>().clone();
     let k = (pitch.spec.camera.height - pitch.spec.camera.plate_height) / pitch.spec.camera.height;

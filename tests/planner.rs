@@ -2,13 +2,14 @@
 //! scenes, the timing and interrupts with Time stepped by hand, hot reload,
 //! and `crab explain`.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
 use tractor_crab::comms::SendInstructions;
 use tractor_crab::plan::decision::{DecisionClock, LastDecision, Memory};
 use tractor_crab::plan::explain::{decide_now, scene_app};
@@ -387,6 +388,18 @@ fn appendix_d2_and_d3_rows() {
     }
 }
 
+/// The catch-point our defender's planner keeps.
+fn kept_catch_point(app: &mut bevy_app::App) -> DVec2 {
+    let world = app.world_mut();
+    world
+        .query::<(&Controlled, &Memory)>()
+        .iter(world)
+        .find(|(c, _)| c.link == Address::Defender)
+        .and_then(|(_, m)| m.catch_point)
+        .expect("a catch-point kept")
+        .0
+}
+
 /// Moves our defender (team frame = pitch frame here) in an app.
 fn put_defender(app: &mut bevy_app::App, at: DVec2, heading: f64) {
     let world = app.world_mut();
@@ -428,13 +441,7 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
     assert!((spin - 869).abs() <= 2, "{spin}");
     assert_eq!(d.explanation.unwrap().delay, 0.75);
     // Turned: the heading is accepted, so it moves sideways onto the point.
-    let world = app.world_mut();
-    let (point, _) = world
-        .query::<(&Controlled, &Memory)>()
-        .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
-        .and_then(|(_, m)| m.catch_point)
-        .unwrap();
+    let point = kept_catch_point(&mut app);
     let face = (DVec2::ZERO - point).to_angle();
     put_defender(&mut app, DVec2::new(-600.0, 0.0), face);
     let d = decision_of(&mut app, Role::Defender);
@@ -469,13 +476,7 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
         "{:?}",
         d.instructions
     );
-    let world = app.world_mut();
-    let (point, _) = world
-        .query::<(&Controlled, &Memory)>()
-        .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
-        .and_then(|(_, m)| m.catch_point)
-        .unwrap();
+    let point = kept_catch_point(&mut app);
     put_defender(
         &mut app,
         DVec2::new(-1000.0, 0.0),
@@ -506,21 +507,16 @@ fn record(
 }
 
 fn match_app(plan_path: Option<std::path::PathBuf>) -> bevy_app::App {
-    let mut app = headless_app(Duration::from_millis(40));
     let plan = plan::load(plan_path.as_deref().unwrap_or(Path::new("plans/game.ron")))
         .unwrap()
         .0;
-    add_match_plugins(
-        &mut app,
-        MatchSetup {
-            params: WorldParams {
-                vision_delay: 0.0,
-                ..WorldParams::default()
-            },
-            plan: Some(ActivePlan::new(plan, plan_path)),
-            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
-        },
-    );
+    playing(plan, plan_path)
+}
+
+/// Blue on the left playing `plan` in normal play, its sent instructions
+/// recorded.
+fn playing(plan: Plan, path: Option<std::path::PathBuf>) -> bevy_app::App {
+    let mut app = common::planned_app(plan, path, TeamColor::Blue, Side::Left);
     app.init_resource::<Sent>().add_systems(
         bevy_app::PostUpdate,
         record.after(tractor_crab::app::ControlSystems::Transmit),
@@ -625,23 +621,7 @@ fn interrupt_plan(roles: &str) -> Plan {
 /// The defender's first three decisions under `plan`, with the ball put
 /// next to it (and kept there) half a second after its first decision.
 fn decisions_with_the_ball_close(plan: Plan) -> Vec<f64> {
-    let mut app = headless_app(Duration::from_millis(40));
-    add_match_plugins(
-        &mut app,
-        MatchSetup {
-            params: WorldParams {
-                vision_delay: 0.0,
-                ..WorldParams::default()
-            },
-            plan: Some(ActivePlan::new(plan, None)),
-            ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
-        },
-    );
-    app.world_mut()
-        .write_message(tractor_crab::world::SetGameState(
-            tractor_crab::world::GameState::Normal,
-        ));
-    app.update();
+    let mut app = playing(plan, None);
     let me = (DVec2::new(-600.0, -700.0), 90f64.to_radians());
     let mut decisions = Vec::new();
     let mut ball = DVec2::new(600.0, 600.0);

@@ -1,4 +1,7 @@
-//! Helpers shared by integration tests: simulated robots on in-process channels.
+//! Helpers shared by integration tests: simulated robots on in-process channels, a planned match app.
+
+// Each test binary that includes this file uses only some of it.
+#![allow(dead_code)]
 
 use tractor_crab::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
 use tractor_crab::firmware::{Firmware, RobotProfile};
@@ -51,4 +54,32 @@ pub fn radios(robots: &[Address]) -> (Radios, Vec<ChannelRobot>) {
         });
     }
     (radios, far)
+}
+
+/// A headless match app (40 ms ticks, no vision delay) of `color`
+/// defending the `goal` side on pitch 0, playing `plan`; not yet updated.
+pub fn planned_app(
+    plan: tractor_crab::plan::Plan,
+    path: Option<std::path::PathBuf>,
+    color: tractor_crab::world::TeamColor,
+    goal: tractor_crab::world::Side,
+) -> bevy_app::App {
+    use tractor_crab::app::{MatchSetup, add_match_plugins, headless_app};
+    let mut app = headless_app(std::time::Duration::from_millis(40));
+    add_match_plugins(
+        &mut app,
+        MatchSetup {
+            params: tractor_crab::world::WorldParams {
+                vision_delay: 0.0,
+                ..Default::default()
+            },
+            plan: Some(tractor_crab::plan::reload::ActivePlan::new(plan, path)),
+            ..MatchSetup::new(
+                color,
+                goal,
+                tractor_crab::world::Pitch::built_in(0).expect("the built-in pitch"),
+            )
+        },
+    );
+    app
 }

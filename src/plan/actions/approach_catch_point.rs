@@ -1,10 +1,11 @@
 //! `ApproachCatchPoint`: turn for the catch-point and move onto it, in one packet.
 
 use super::{
-    Action, Args, Memory, Order, Situation, Timing, catch_point, spin, strait, turn_unless_accepted,
+    Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing, catch_point, spin, strait,
+    turn_unless_accepted,
 };
 use crate::plan::geometry::strait_towards;
-use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use crate::plan::vocabulary::ActionDef;
 use crate::world::geometry::wrap_angle;
 
 /// `TurnToCatchPoint` and `GoToStaticBall` in one decision: the turn (unless
@@ -20,11 +21,7 @@ impl Action for ApproachCatchPoint {
     const DEF: ActionDef = ActionDef {
         name: "ApproachCatchPoint",
         doc: "Turn for the catch-point (unless accepted) and move sideways onto it, in one packet.",
-        args: &[ArgDef::new(
-            "catch_distance",
-            Kind::Length,
-            "How far from the ball the catch-point is.",
-        )],
+        args: &[CATCH_DISTANCE_ARG],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {

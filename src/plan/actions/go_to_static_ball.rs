@@ -1,10 +1,11 @@
 //! `GoToStaticBall`: move sideways onto the catch-point of a still ball.
 
 use super::{
-    Action, Args, Memory, Order, Situation, Timing, TurnToCatchPoint, catch_point, moving,
+    Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing, TurnToCatchPoint,
+    catch_point, moving,
 };
 use crate::plan::geometry::{strait_towards, unit};
-use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use crate::plan::vocabulary::ActionDef;
 
 /// Move sideways onto the catch-point, without turning (appendix D.3: the
 /// robot already faces the ball). A point off the robot's sideways line
@@ -19,11 +20,7 @@ impl Action for GoToStaticBall {
     const DEF: ActionDef = ActionDef {
         name: "GoToStaticBall",
         doc: "Move sideways (no turn) onto the catch-point, kept after an overshoot while the ball stays put.",
-        args: &[ArgDef::new(
-            "catch_distance",
-            Kind::Length,
-            "How far from the ball the catch-point is.",
-        )],
+        args: &[CATCH_DISTANCE_ARG],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {

@@ -2,8 +2,8 @@
 
 use glam::DVec2;
 
-use super::{Action, Args, Memory, Order, Situation, Timing, aim_and_kick};
-use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, aim_and_kick};
+use crate::plan::vocabulary::ActionDef;
 
 /// Turn to +x and kick.
 pub struct KickForward;
@@ -14,11 +14,7 @@ impl Action for KickForward {
     const DEF: ActionDef = ActionDef {
         name: "KickForward",
         doc: "Turn to face straight up the pitch (towards their goal line), then kick.",
-        args: &[ArgDef::new(
-            "kick_time",
-            Kind::Time,
-            "How long the kicker fires.",
-        )],
+        args: &[KICK_TIME_ARG],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, _: &mut Memory) -> Order {

@@ -19,7 +19,7 @@ use super::decision::{ChosenAction, Decided, DecisionClock, Memory, Order, PlanS
 use super::params::Timing;
 use super::reload::ActivePlan;
 use super::situation::Situation;
-use super::vocabulary::{ActionDef, Vocabulary};
+use super::vocabulary::{ActionDef, ArgDef, Kind, Vocabulary};
 use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
 
@@ -65,6 +65,17 @@ pub trait Action: Send + Sync + 'static {
     /// What the robot is sent and when it decides next.
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order;
 }
+
+/// The catch-point actions' argument.
+pub const CATCH_DISTANCE_ARG: ArgDef = ArgDef::new(
+    "catch_distance",
+    Kind::Length,
+    "How far from the ball the catch-point is.",
+);
+
+/// The kicking actions' argument.
+pub const KICK_TIME_ARG: ArgDef =
+    ArgDef::new("kick_time", Kind::Time, "How long the kicker fires.");
 
 /// The system of action `A`: each robot that decides now and chose `A`
 /// gets its order.

@@ -1,6 +1,6 @@
 //! `PassAction`: turn to the clearest direction towards the teammate and kick.
 
-use super::{Action, Args, Memory, Order, Situation, Timing, aim_and_kick};
+use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, aim_and_kick};
 use crate::plan::geometry::{pass_direction, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 
@@ -39,7 +39,7 @@ impl Action for PassAction {
                 Kind::Length,
                 "The aiming point's distance along the chosen ray.",
             ),
-            ArgDef::new("kick_time", Kind::Time, "How long the kicker fires."),
+            KICK_TIME_ARG,
         ],
     };
 

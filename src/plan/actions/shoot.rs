@@ -1,7 +1,7 @@
 //! `Shoot`: turn towards their goal and kick.
 
-use super::{Action, Args, Memory, Order, Situation, Timing, aim_and_kick};
-use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, aim_and_kick};
+use crate::plan::vocabulary::ActionDef;
 
 /// Aim at the centre of their goal and kick.
 pub struct Shoot;
@@ -12,11 +12,7 @@ impl Action for Shoot {
     const DEF: ActionDef = ActionDef {
         name: "Shoot",
         doc: "Turn to face the centre of their goal, then kick; decide again after the turn's delay plus `kick_wait`.",
-        args: &[ArgDef::new(
-            "kick_time",
-            Kind::Time,
-            "How long the kicker fires.",
-        )],
+        args: &[KICK_TIME_ARG],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, _: &mut Memory) -> Order {

@@ -1,11 +1,11 @@
 //! `TurnToCatchPoint`: turn for the chosen catch-point.
 
 use super::{
-    Action, Args, Memory, Order, Situation, Timing, catch_point, moving, turn_unless_accepted,
-    turning,
+    Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing, catch_point, moving,
+    turn_unless_accepted, turning,
 };
 use crate::plan::geometry::strait_towards;
-use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
+use crate::plan::vocabulary::ActionDef;
 use crate::world::geometry::wrap_angle;
 
 /// Choose the catch-point needing the smaller turn and turn so that the
@@ -20,11 +20,7 @@ impl Action for TurnToCatchPoint {
     const DEF: ActionDef = ActionDef {
         name: "TurnToCatchPoint",
         doc: "Turn to face the ball from the catch-point that needs the smaller turn; once the heading is accepted, move sideways onto it.",
-        args: &[ArgDef::new(
-            "catch_distance",
-            Kind::Length,
-            "How far from the ball the catch-point is.",
-        )],
+        args: &[CATCH_DISTANCE_ARG],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
