@@ -9,11 +9,14 @@
 //! |---|---|
 //! | Ingest | `ingest_radios` (comms), `ingest_vision` (vision), `apply_operator_commands` (operator), `apply_console_requests` (console), `reload_plan` (plan), `begin_shutdown` (shutdown) |
 //! | Smooth | `switch_sides`, `smooth_detections` (world), `note_frames` (console) |
-//! | Assess | `apply_game_state`, `end_restart_when_ball_moves` (world), `attach_planners`, `assess_situations` (plan) |
+//! | Assess | `apply_game_state`, `end_restart_when_ball_moves` (world), `assess_situations` (plan) |
 //! | Decide | `decision_due`, `select_goals`, `select_actions` (plan) |
 //! | Act | `run_action::<A>` for each action, `record_decisions`, `send_actions` (plan), `note_actions` (console) |
 //! | Transmit | `transmit_instructions` (comms) |
 //! | Report | `publish_snapshot` (console), `finish_shutdown` (shutdown) |
+//!
+//! Not in a stage: the plan's `attach_planner` observer gives a robot its
+//! planner components when it becomes ours.
 
 use std::time::Duration;
 

@@ -3,7 +3,7 @@
 //! | stage | set | system | what it does |
 //! |---|---|---|---|
 //! | Ingest | `Reload` | [`super::reload::reload_plan`] | a changed plan compiled off thread, swapped in |
-//! | Assess | `Assess` | [`attach_planners`] | each robot we control gets its planner components |
+//! | (observer) | | [`attach_planner`] | a robot that becomes ours gets its planner components |
 //! | Assess | `Assess` | [`assess_situations`] | the `Situation` of each robot we control |
 //! | Decide | `Due` | [`decision_due`] | delay run out or an interrupt; a stale robot braked |
 //! | Decide | `SelectGoal` | [`select_goals`] | the role's rules → `CurrentGoal` |
@@ -75,9 +75,7 @@ impl Plugin for PlanPlugin {
             .add_systems(
                 Update,
                 (
-                    (attach_planners, assess_situations)
-                        .chain()
-                        .in_set(PlanSystems::Assess),
+                    assess_situations.in_set(PlanSystems::Assess),
                     decision_due.in_set(PlanSystems::Due),
                     select_goals.in_set(PlanSystems::SelectGoal),
                     select_actions.in_set(PlanSystems::SelectAction),
@@ -85,41 +83,41 @@ impl Plugin for PlanPlugin {
                     send_actions.in_set(PlanSystems::Send),
                 ),
             );
+        app.add_observer(attach_planner);
         super::actions::add_built_in(app);
     }
 }
 
-/// Every robot we control gets its planner, first due after `first_decision`.
-pub fn attach_planners(
+/// Every robot we control gets its planner when it becomes ours, first
+/// due after `first_decision` (an observer: no system runs each tick for it).
+pub fn attach_planner(
+    add: On<Add<Controlled>>,
     mut commands: Commands,
     time: Res<Time>,
     plan: Res<ActivePlan>,
-    new: Query<Entity, (With<Controlled>, Without<DecisionClock>)>,
 ) {
     let timing = &plan.plan.timing;
-    for entity in &new {
-        commands
-            .entity(entity)
-            .insert((
-                DecisionClock {
-                    next_at: time.elapsed_secs_f64() + timing.first_decision,
-                    last_at: None,
-                    braked_until: f64::INFINITY,
-                    due: false,
-                },
-                Memory {
-                    catch_point: None,
-                    threshold: timing.threshold(),
-                    wiggle_right: true,
-                },
-                Situation::default(),
-                CurrentGoal::default(),
-                ChosenAction::default(),
-                Decided::default(),
-                LastDecision::default(),
-            ))
-            .insert_if_new(Grabbers { open: true });
-    }
+    commands
+        .entity(add.entity)
+        .insert((
+            DecisionClock {
+                next_at: time.elapsed_secs_f64() + timing.first_decision,
+                last_at: None,
+                braked_until: f64::INFINITY,
+                due: false,
+            },
+            Memory {
+                catch_point: None,
+                threshold: timing.threshold(),
+                wiggle_right: true,
+            },
+            Situation::default(),
+            CurrentGoal::default(),
+            ChosenAction::default(),
+            Decided::default(),
+            LastDecision::default(),
+        ))
+        .insert_if_new(Grabbers { open: true });
 }
 
 /// The game state as plans name it.
