@@ -223,10 +223,8 @@ impl Situation {
     /// The part of `cond` that makes it false, as its index in the
     /// condition's nodes in preorder (the compiled step's `reasons` name it).
     pub fn failing(&self, cond: &Cond) -> Option<usize> {
-        if self.check(cond) {
-            return None;
-        }
-        Some(match cond {
+        // Each node is judged once: an `All` by its children, in order.
+        match cond {
             Cond::All(list) => {
                 let mut at = 1;
                 for c in list {
@@ -235,10 +233,10 @@ impl Situation {
                     }
                     at += c.size();
                 }
-                0
+                None
             }
-            _ => 0,
-        })
+            _ => (!self.check(cond)).then_some(0),
+        }
     }
 }
 
