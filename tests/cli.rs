@@ -129,7 +129,7 @@ fn invalid_lines_exit_1_with_a_one_line_reason() {
         ("1cBg09", "bad checksum"),
         ("1c!g08", "bad character"),
         ("1cB", "too short"),
-        ("1cBgUg8", "unknown opcode 0x05 at offset 1"),
+        ("1cBgsY8", "unknown opcode 0x0b at offset 1"),
         ("1cAgEx8", "truncated argument"),
         ("2cAjj/VA\r", "bad character"),
         ("", "too short"),

@@ -131,7 +131,7 @@ fn invalid_instructions_are_acknowledged_reported_and_not_run() {
     let (mut fw, mut body) = robot();
     fw.receive(&packet_to(Address::Defender, "STRAIT 100").to_line(), 0);
     run_for(&mut fw, &mut body, 5);
-    let bad = Packet::new(Address::Defender, Address::Computer, [0x06, 0x05]);
+    let bad = Packet::new(Address::Defender, Address::Computer, [0x06, 0x0b]);
     fw.receive(&bad.to_line(), 5);
     let lines = outputs(&mut fw);
     assert_eq!(lines[1], format!("c${}\r\n", bad.checksum()));
@@ -141,7 +141,7 @@ fn invalid_instructions_are_acknowledged_reported_and_not_run() {
         panic!()
     };
     assert_eq!(err.target, Address::Error);
-    assert_eq!(err.text(), "unknown opcode 0x05 at offset 1");
+    assert_eq!(err.text(), "unknown opcode 0x0b at offset 1");
     // The STRAIT goes on.
     assert_eq!(fw.queue().running().unwrap().op, Op::Strait(100));
     assert_eq!(fw.stats().rejected, 1);

@@ -25,7 +25,7 @@ fn receive_and_step_never_touch_the_heap() {
         Packet::new(Address::Attacker, Address::Computer, [6]).to_line(),
         b"garbage that is not a packet\r\n".to_vec(),
         [vec![b'A'; 90], b"\r\n".to_vec()].concat(),
-        Packet::new(Address::Defender, Address::Computer, [0x06, 0x05]).to_line(),
+        Packet::new(Address::Defender, Address::Computer, [0x06, 0x0b]).to_line(),
         packet("STRAIT -100"),
         b"c$08\r\n".to_vec(),
     ];

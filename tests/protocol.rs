@@ -129,12 +129,12 @@ fn corrupted_lines_are_rejected_with_reasons() {
     }
     // A valid packet whose payload is not instructions: unknown opcode, truncated argument.
     assert!(report::describe(b"2cBgL/AA8D").is_ok());
-    let bad_op = Packet::new(Address::Defender, Address::Computer, [0x06, 0x05]).encode();
+    let bad_op = Packet::new(Address::Defender, Address::Computer, [0x06, 0x0b]).encode();
     assert!(
         report::describe(bad_op.as_bytes())
             .unwrap_err()
             .to_string()
-            .contains("unknown opcode 0x05 at offset 1")
+            .contains("unknown opcode 0x0b at offset 1")
     );
     let short = Packet::new(Address::Defender, Address::Computer, [0x02, 0x01]).encode();
     assert!(

@@ -49,7 +49,12 @@ pub struct CommandRow {
 pub struct InstructionRow {
     /// In the text syntax.
     pub instruction: String,
-    /// What the firmware runs for it.
+    /// One of the four extension instructions past the spec's seven.
+    pub extension: bool,
+    /// Whether the profile's robot runs it; a robot without the extensions
+    /// rejects the whole packet, and the PC refuses to send it.
+    pub understood: bool,
+    /// What the firmware runs for it (with the extensions enabled).
     pub commands: Vec<CommandRow>,
 }
 
@@ -75,6 +80,8 @@ pub fn explain_payload(
         .into_iter()
         .map(|instruction| InstructionRow {
             instruction: instruction.to_string(),
+            extension: instruction.is_extension(),
+            understood: profile.extensions || !instruction.is_extension(),
             commands: command::compile(instruction, profile)
                 .iter()
                 .map(|c| CommandRow {
@@ -129,7 +136,16 @@ pub fn render(e: &Explanation) -> String {
         );
     }
     for row in &e.instructions {
-        let _ = writeln!(out, "{}", row.instruction);
+        if row.understood {
+            let _ = writeln!(out, "{}", row.instruction);
+        } else {
+            let _ = writeln!(
+                out,
+                "{}  (extension: this profile's robot does not run it and rejects the packet; \
+                 a profile with `extensions: true` does, as below)",
+                row.instruction
+            );
+        }
         for c in &row.commands {
             let flag = if c.uninterruptible {
                 "uninterruptible"
@@ -190,6 +206,40 @@ mod tests {
                 ("NOP", false, "7f"),
             ]
         );
+    }
+
+    #[test]
+    fn an_extension_instruction_is_explained_and_marked_for_a_spec_robot() {
+        // MV (0,0,0) -> (0,-500,0): straight down the right axis.
+        let hex = "05 00 00 00 00 00 00 00 00 0c fe 00 00";
+        let spec = explain(&args(None, Some(hex)), &RobotProfile::default()).unwrap();
+        assert!(spec.instructions[0].extension && !spec.instructions[0].understood);
+        assert!(
+            render(&spec).contains("does not run it"),
+            "{}",
+            render(&spec)
+        );
+        let fin = crate::firmware::profile::final_firmware();
+        let e = explain(&args(None, Some(hex)), &fin).unwrap();
+        assert!(e.instructions[0].understood);
+        let commands: Vec<_> = e.instructions[0]
+            .commands
+            .iter()
+            .map(|c| c.command.as_str())
+            .collect();
+        assert_eq!(
+            commands,
+            [
+                "SPIN 0",
+                "BRAKE 100",
+                "STRAIT 500",
+                "BRAKE 100",
+                "SPIN 0",
+                "BRAKE 100"
+            ]
+        );
+        let arc = explain(&args(None, Some("0a 2c 01 0c fe")), &fin).unwrap();
+        assert_eq!(arc.instructions[0].commands[0].bytes, "0c2c010cfe");
     }
 
     #[test]

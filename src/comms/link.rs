@@ -34,6 +34,9 @@ pub struct LinkConfig {
     /// Give up on a packet unacked this long after its first send; keep it
     /// below the robot's repeat window so a resend is never run twice.
     pub expire_after: Duration,
+    /// Whether the robot's profile runs the extension instructions (MV,
+    /// HOLD_SPIN, SPD_SET, ARC); without, a packet using one is refused.
+    pub extensions: bool,
 }
 
 impl Default for LinkConfig {
@@ -42,6 +45,7 @@ impl Default for LinkConfig {
             backoff_min: Duration::from_millis(100),
             backoff_max: Duration::from_millis(1000),
             expire_after: Duration::from_secs(9),
+            extensions: false,
         }
     }
 }
@@ -129,6 +133,15 @@ impl Link {
     ) -> Result<Vec<u8>, CommsError> {
         if instructions.is_empty() {
             return Err(CommsError::NoInstructions);
+        }
+        if !self.config.extensions
+            && let Some(i) = instructions.iter().find(|i| i.is_extension())
+        {
+            self.stats.refused += 1;
+            return Err(CommsError::Unsupported {
+                robot: self.target,
+                instruction: i.name(),
+            });
         }
         let mut payload = abi::encode(instructions);
         if payload.len() > MAX_ROBOT_PAYLOAD {
@@ -363,6 +376,29 @@ mod tests {
             Err(CommsError::TooLong { len: 45, .. })
         ));
         assert!(l.pending().is_none());
+    }
+
+    #[test]
+    fn an_extension_is_refused_before_it_goes_on_air_unless_the_robot_runs_it() {
+        let mv = [Instruction::SpdSet(100), Instruction::Strait(50)];
+        let mut spec = Link::new(Address::Attacker, LinkConfig::default(), 1);
+        let err = spec.send(&mv, Duration::ZERO).unwrap_err();
+        assert!(matches!(
+            err,
+            CommsError::Unsupported {
+                instruction: "SPD_SET",
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("robot 2"), "{err}");
+        assert!(spec.pending().is_none());
+        assert_eq!((spec.stats().sent, spec.stats().refused), (0, 1));
+        let config = LinkConfig {
+            extensions: true,
+            ..LinkConfig::default()
+        };
+        let mut fin = Link::new(Address::Attacker, config, 1);
+        assert!(fin.send(&mv, Duration::ZERO).is_ok());
     }
 
     #[test]

@@ -122,6 +122,17 @@ pub enum CommsError {
         /// The most that fit.
         max: usize,
     },
+    /// An extension instruction for a robot whose profile does not run them.
+    #[error(
+        "robot {robot} does not run {instruction}: it is an extension instruction and the \
+         robot's profile has no `extensions: true` (refused, nothing sent)"
+    )]
+    Unsupported {
+        /// The robot.
+        robot: crate::protocol::Address,
+        /// The first extension instruction in the packet.
+        instruction: &'static str,
+    },
     /// A robot with no radio.
     #[error("no radio for robot {0}")]
     NoRadio(crate::protocol::Address),

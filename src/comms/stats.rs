@@ -70,6 +70,9 @@ pub struct LinkStats {
     pub repeats_marked: u64,
     /// Times the device went away.
     pub disconnects: u64,
+    /// Packets refused before sending: extension instructions for a robot
+    /// whose profile does not run them.
+    pub refused: u64,
     /// Round-trip times of packets acked after a single send (Karn's rule:
     /// a resent packet's ack cannot be matched to one send).
     pub rtt: Samples,

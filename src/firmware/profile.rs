@@ -12,6 +12,20 @@ use super::FirmwareError;
 /// The built-in profile's text: the same figures as [`RobotProfile::default`].
 pub const TRACTOR_CRAB: &str = include_str!("../../assets/robots/tractor_crab.ron");
 
+/// The same robot with the team's final 2016 firmware, which runs the four
+/// extension instructions: [`final_firmware`].
+pub const TRACTOR_CRAB_FINAL: &str = include_str!("../../assets/robots/tractor_crab_final.ron");
+
+/// The built-in profile with the extensions enabled, as the team's final
+/// 2016 firmware ran: the figures of `assets/robots/tractor_crab_final.ron`.
+pub fn final_firmware() -> RobotProfile {
+    RobotProfile {
+        extensions: true,
+        name: heapless::String::try_from("Tractor Crab (final firmware)").unwrap_or_default(),
+        ..RobotProfile::default()
+    }
+}
+
 /// Read and check a profile file.
 pub fn load(path: &Path) -> Result<RobotProfile, FirmwareError> {
     parse(&crate::assets::read(path)?, &path.display().to_string())
@@ -38,6 +52,13 @@ mod tests {
             parse(TRACTOR_CRAB, "tractor_crab.ron").unwrap(),
             RobotProfile::default()
         );
+    }
+
+    #[test]
+    fn the_final_firmware_file_differs_only_by_the_extensions() {
+        let p = parse(TRACTOR_CRAB_FINAL, "tractor_crab_final.ron").unwrap();
+        assert_eq!(p, final_firmware());
+        assert!(p.extensions && !RobotProfile::default().extensions);
     }
 
     #[test]

@@ -8,10 +8,11 @@
 //! which [`parse`] reads again to the same instructions.
 
 use super::TextError;
-use super::abi::Instruction;
+use super::abi::{AbiPose, Instruction};
 
-/// The names [`parse`] knows, in ABI order.
-pub const NAMES: [&str; 7] = [
+/// The names [`parse`] knows: the spec's seven in ABI order, then the
+/// four extension instructions.
+pub const NAMES: [&str; 11] = [
     "WAIT",
     "BRAKE",
     "STRAIT",
@@ -19,6 +20,10 @@ pub const NAMES: [&str; 7] = [
     "KICK",
     "GRABBER_OPEN",
     "GRABBER_CLOSE",
+    "MV",
+    "HOLD_SPIN",
+    "SPD_SET",
+    "ARC",
 ];
 
 /// What an argument measures, which decides the units it accepts.
@@ -27,6 +32,7 @@ enum Kind {
     Millis,
     Millimetres,
     ArcMinutes,
+    Speed,
 }
 
 impl Kind {
@@ -35,8 +41,39 @@ impl Kind {
             Kind::Millis => "milliseconds (ms)",
             Kind::Millimetres => "millimetres (mm)",
             Kind::ArcMinutes => "arc-minutes (arcmin), or degrees with `deg`",
+            Kind::Speed => "a speed out of 255, no unit",
         }
     }
+
+    fn range(self) -> (i64, i64) {
+        match self {
+            Kind::Millis => (0, i64::from(u16::MAX)),
+            Kind::Speed => (0, i64::from(u8::MAX)),
+            _ => (i64::from(i16::MIN), i64::from(i16::MAX)),
+        }
+    }
+}
+
+/// The arguments an instruction takes, by its upper-case name.
+fn signature(name: &str) -> Option<&'static [Kind]> {
+    use Kind::*;
+    Some(match name {
+        "WAIT" | "BRAKE" | "KICK" => &[Millis],
+        "STRAIT" => &[Millimetres],
+        "SPIN" | "HOLD_SPIN" => &[ArcMinutes],
+        "SPD_SET" => &[Speed],
+        "ARC" => &[Millimetres, Millimetres],
+        "MV" => &[
+            Millimetres,
+            Millimetres,
+            ArcMinutes,
+            Millimetres,
+            Millimetres,
+            ArcMinutes,
+        ],
+        "GRABBER_OPEN" | "GRABBER_CLOSE" => &[],
+        _ => return None,
+    })
 }
 
 /// Parse a sequence of instructions in the text syntax. The error's column
@@ -111,102 +148,111 @@ fn parse_item(text: &str, base: usize, item: &str) -> Result<Instruction, TextEr
     } else {
         name
     };
-    let kind = match name.as_str() {
-        "WAIT" | "BRAKE" | "KICK" => Some(Kind::Millis),
-        "STRAIT" => Some(Kind::Millimetres),
-        "SPIN" => Some(Kind::ArcMinutes),
-        "GRABBER_OPEN" | "GRABBER_CLOSE" => None,
-        _ => {
-            let hint = crate::suggest::nearest(&name, &NAMES)
-                .map(|n| format!("; did you mean {n}?"))
-                .unwrap_or_default();
-            return Err(syntax(
-                text,
-                name_word.at,
-                format!(
-                    "unknown instruction `{}`{hint} (known: {})",
-                    name_word.text,
-                    NAMES.join(", ")
-                ),
-            ));
-        }
-    };
-    let rest = &words[1..];
-    let Some(kind) = kind else {
-        if let Some(extra) = rest.first() {
-            return Err(syntax(
-                text,
-                extra.at,
-                format!("{name} takes no argument, found `{}`", extra.text),
-            ));
-        }
-        return Ok(if name == "GRABBER_OPEN" {
-            Instruction::GrabberOpen
-        } else {
-            Instruction::GrabberClose
-        });
-    };
-    let value = argument(text, name_word, &name, kind, rest)?;
-    let (lo, hi) = match kind {
-        Kind::Millis => (0, i64::from(u16::MAX)),
-        _ => (i64::from(i16::MIN), i64::from(i16::MAX)),
-    };
-    if !(lo..=hi).contains(&value) {
-        return Err(syntax(
-            text,
-            rest[0].at,
-            format!(
-                "{name} {value} is out of range: {lo} to {hi} {}",
-                kind.describe()
-            ),
-        ));
-    }
-    // The range check above makes these conversions exact.
-    Ok(match name.as_str() {
-        "WAIT" => Instruction::Wait(value as u16),
-        "BRAKE" => Instruction::Brake(value as u16),
-        "KICK" => Instruction::Kick(value as u16),
-        "STRAIT" => Instruction::Strait(value as i16),
-        _ => Instruction::Spin(value as i16),
-    })
-}
-
-/// Read the argument words `[number]`, `[number+unit]` or `[number, unit]`
-/// and return the value in ABI units.
-fn argument(
-    text: &str,
-    name_word: &Word<'_>,
-    name: &str,
-    kind: Kind,
-    rest: &[Word<'_>],
-) -> Result<i64, TextError> {
-    let Some(first) = rest.first() else {
+    let Some(kinds) = signature(&name) else {
+        let hint = crate::suggest::nearest(&name, &NAMES)
+            .map(|n| format!("; did you mean {n}?"))
+            .unwrap_or_default();
         return Err(syntax(
             text,
             name_word.at,
-            format!("{name} needs an argument in {}", kind.describe()),
+            format!(
+                "unknown instruction `{}`{hint} (known: {})",
+                name_word.text,
+                NAMES.join(", ")
+            ),
         ));
     };
+    let mut rest = &words[1..];
+    let mut values = [0i64; 6];
+    for (i, &kind) in kinds.iter().enumerate() {
+        let Some(first) = rest.first() else {
+            let which = if kinds.len() > 1 {
+                format!("{} arguments ({} given)", kinds.len(), i)
+            } else {
+                "an argument".into()
+            };
+            return Err(syntax(
+                text,
+                name_word.at,
+                format!("{name} needs {which} in {}", kind.describe()),
+            ));
+        };
+        let (value, used) = argument(text, &name, kind, rest)?;
+        let (lo, hi) = kind.range();
+        if !(lo..=hi).contains(&value) {
+            return Err(syntax(
+                text,
+                first.at,
+                format!(
+                    "{name} {value} is out of range: {lo} to {hi} {}",
+                    kind.describe()
+                ),
+            ));
+        }
+        values[i] = value;
+        rest = &rest[used..];
+    }
+    if let Some(extra) = rest.first() {
+        let reason = if kinds.is_empty() {
+            format!("{name} takes no argument, found `{}`", extra.text)
+        } else {
+            format!("unexpected `{}` after the arguments of {name}", extra.text)
+        };
+        return Err(syntax(text, extra.at, reason));
+    }
+    // The range checks above make these conversions exact.
+    let v = values;
+    let pose = |i: usize| AbiPose {
+        x: v[i] as i16,
+        y: v[i + 1] as i16,
+        angle: v[i + 2] as i16,
+    };
+    Ok(match name.as_str() {
+        "WAIT" => Instruction::Wait(v[0] as u16),
+        "BRAKE" => Instruction::Brake(v[0] as u16),
+        "KICK" => Instruction::Kick(v[0] as u16),
+        "STRAIT" => Instruction::Strait(v[0] as i16),
+        "SPIN" => Instruction::Spin(v[0] as i16),
+        "GRABBER_OPEN" => Instruction::GrabberOpen,
+        "GRABBER_CLOSE" => Instruction::GrabberClose,
+        "HOLD_SPIN" => Instruction::HoldSpin(v[0] as i16),
+        "SPD_SET" => Instruction::SpdSet(v[0] as u8),
+        "ARC" => Instruction::Arc {
+            distance: v[0] as i16,
+            radius: v[1] as i16,
+        },
+        _ => Instruction::Mv {
+            from: pose(0),
+            to: pose(3),
+        },
+    })
+}
+
+/// Read one argument, `[number]`, `[number+unit]` or `[number, unit]`,
+/// from the start of `rest`: its value in ABI units and how many words it
+/// took. A separate unit word is one that does not start like a number.
+fn argument(
+    text: &str,
+    name: &str,
+    kind: Kind,
+    rest: &[Word<'_>],
+) -> Result<(i64, usize), TextError> {
+    let first = &rest[0];
+    let numeric = |c: char| c.is_ascii_digit() || matches!(c, '+' | '-' | '.');
     let split = first
         .text
-        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '+' | '-' | '.')))
+        .find(|c: char| !numeric(c))
         .unwrap_or(first.text.len());
     let (number, mut unit) = first.text.split_at(split);
     let mut unit_at = first.at + split;
     let mut used = 1;
     if unit.is_empty()
         && let Some(second) = rest.get(1)
+        && !second.text.starts_with(numeric)
     {
         unit = second.text;
         unit_at = second.at;
         used = 2;
-    }
-    if let Some(extra) = rest.get(used) {
-        return Err(syntax(
-            text,
-            extra.at,
-            format!("unexpected `{}` after the argument of {name}", extra.text),
-        ));
     }
     if number.is_empty() {
         return Err(syntax(
@@ -244,15 +290,16 @@ fn argument(
             ));
         }
         // Clamped into i64 range; the caller's range check reports overflow.
-        return Ok(minutes.round().clamp(-1e12, 1e12) as i64);
+        return Ok((minutes.round().clamp(-1e12, 1e12) as i64, used));
     }
-    number.parse::<i64>().map_err(|_| {
+    let value = number.parse::<i64>().map_err(|_| {
         syntax(
             text,
             first.at,
             format!("`{number}` is not a whole number for {name}"),
         )
-    })
+    })?;
+    Ok((value, used))
 }
 
 #[cfg(test)]
@@ -322,6 +369,43 @@ mod tests {
         assert!(column_of("WAIT 1.5").1.contains("whole number"));
         assert_eq!(column_of(" ; ").0, 1);
         assert_eq!(column_of("").0, 1);
+    }
+
+    #[test]
+    fn the_extension_instructions_parse_and_print_back() {
+        let text = "MV 0 0 0 300 -200 90deg; HOLD_SPIN -45deg; SPD_SET 128; ARC 300mm -500 mm";
+        let parsed = parse(text).unwrap();
+        assert_eq!(
+            parsed,
+            vec![
+                Instruction::Mv {
+                    from: AbiPose::default(),
+                    to: AbiPose {
+                        x: 300,
+                        y: -200,
+                        angle: 5400
+                    }
+                },
+                Instruction::HoldSpin(-2700),
+                Instruction::SpdSet(128),
+                Instruction::Arc {
+                    distance: 300,
+                    radius: -500
+                },
+            ]
+        );
+        assert_eq!(
+            format(&parsed),
+            "MV 0 0 0 300 -200 5400; HOLD_SPIN -2700; SPD_SET 128; ARC 300 -500"
+        );
+        assert_eq!(parse(&format(&parsed)).unwrap(), parsed);
+        let (col, why) = column_of("MV 1 2 3");
+        assert_eq!(col, 1);
+        assert!(why.contains("6 arguments (3 given)"), "{why}");
+        assert!(column_of("SPD_SET 256").1.contains("0 to 255"));
+        assert!(column_of("SPD_SET 5mm").1.contains("no unit"));
+        assert_eq!(column_of("ARC 1 2 3").0, 9);
+        assert!(column_of("HLD_SPIN 5").1.contains("did you mean HOLD_SPIN"));
     }
 
     #[test]

@@ -141,22 +141,62 @@ pub fn drive(
                 status,
             )
         }
-        Op::Spin(arcmin) => {
+        Op::Spin(arcmin) | Op::HoldSpin(arcmin) => {
             let covered = profile.rotation.value(progress.travel());
             let status = moving(covered, f32::from(arcmin).abs(), progress, profile);
             // Clockwise: the front pair pushes right, the back pair left.
+            let mut out = moving_outputs(
+                arcmin.signum(),
+                -arcmin.signum(),
+                progress,
+                profile,
+                grabbers,
+            );
+            if let Op::HoldSpin(_) = op {
+                // The grabber motor closes on the ball, not the light hold.
+                out.grabber = -p.grabber_close;
+            }
+            (out, status)
+        }
+        Op::SpdSet(_) => (off, Status::Done),
+        Op::Arc { distance, radius } => {
+            let covered = profile.distance.value(progress.travel());
+            let status = moving(covered, f32::from(distance).abs(), progress, profile);
+            let (front, back) = arc_ratio(radius);
+            let dir = distance.signum();
+            let hold = match grabbers {
+                Grabbers::Open => p.grabber_hold,
+                Grabbers::Closed => -p.grabber_hold,
+            };
+            let power = |share: f32| dir * libm::roundf(f32::from(p.drive) * share) as i16;
             (
-                moving_outputs(
-                    arcmin.signum(),
-                    -arcmin.signum(),
-                    progress,
-                    profile,
-                    grabbers,
-                ),
+                Outputs {
+                    wheels: [power(front), power(front), power(back), power(back)],
+                    grabber: hold,
+                    kicker: false,
+                },
                 status,
             )
         }
     }
+}
+
+/// Half the distance between the wheel pairs of the 2016 robot, mm: the
+/// final firmware's ARC powers the pairs in the ratio `(r - 65) : (r + 65)`.
+pub const ARC_HALF_TRACK_MM: f32 = 65.0;
+
+/// The shares of full power of the front and back pairs on an arc of
+/// `radius` mm (counter-clockwise positive): the larger is 1, the ratio
+/// `(r - 65) : (r + 65)`; straight (1 : 1) for `|r| <= 65`.
+pub fn arc_ratio(radius: i16) -> (f32, f32) {
+    let r = f32::from(radius);
+    if r.abs() <= ARC_HALF_TRACK_MM {
+        return (1.0, 1.0);
+    }
+    // Beyond the half track both have the sign of r: the ratio is positive.
+    let (front, back) = ((r - ARC_HALF_TRACK_MM).abs(), (r + ARC_HALF_TRACK_MM).abs());
+    let big = front.max(back);
+    (front / big, back / big)
 }
 
 fn moving(covered: f32, target: f32, progress: &Progress, profile: &RobotProfile) -> Status {
@@ -297,6 +337,41 @@ mod tests {
         let closed = drive(Op::Spin(500), &at(0, [0; 4]), &p, Grabbers::Closed).0;
         assert_eq!((open.grabber, closed.grabber), (30, -30));
         assert_eq!(run(Op::Wait(10), at(0, [0; 4])).0.grabber, 0);
+    }
+
+    #[test]
+    fn the_extension_commands_drive_as_the_final_firmware() {
+        // HOLD_SPIN turns as SPIN does, closing on the ball.
+        let (out, status) = run(Op::HoldSpin(5400), at(10, [56, 56, -56, -56]));
+        assert_eq!((out.wheels, out.grabber), ([255, 255, -255, -255], -50));
+        assert_eq!(status, Status::Running);
+        assert_eq!(run(Op::SpdSet(10), at(0, [0; 4])).1, Status::Done);
+        // ARC r = 195: (130 : 260), the back pair at full power.
+        let (out, _) = run(
+            Op::Arc {
+                distance: 300,
+                radius: 195,
+            },
+            at(10, [0; 4]),
+        );
+        assert_eq!(out.wheels, [128, 128, 255, 255]);
+        let (out, _) = run(
+            Op::Arc {
+                distance: -300,
+                radius: -195,
+            },
+            at(10, [0; 4]),
+        );
+        assert_eq!(out.wheels, [-255, -255, -128, -128]);
+        assert_eq!(arc_ratio(65), (1.0, 1.0));
+        assert_eq!(arc_ratio(-30), (1.0, 1.0));
+        // Ends on the distance table, as STRAIT does.
+        let arc = Op::Arc {
+            distance: 100,
+            radius: 400,
+        };
+        assert_eq!(run(arc, at(500, [25, 25, 25, 25])).1, Status::Done);
+        assert_eq!(run(arc, at(500, [20, 20, 25, 25])).1, Status::Running);
     }
 
     #[test]

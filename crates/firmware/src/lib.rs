@@ -186,6 +186,8 @@ pub struct Firmware {
     last_message: Option<u32>,
     /// The last packet run: its line and when it arrived.
     last_run: Option<(heapless::Vec<u8, ROBOT_RX_BUFFER>, u32)>,
+    /// The SPD_SET scale of wheel powers, out of 255.
+    speed: u16,
 }
 
 impl Firmware {
@@ -205,7 +207,13 @@ impl Firmware {
             stats: Stats::default(),
             last_message: None,
             last_run: None,
+            speed: 255,
         }
+    }
+
+    /// The SPD_SET scale of wheel powers, out of 255 (255 at start-up).
+    pub fn speed(&self) -> u16 {
+        self.speed
     }
 
     /// The address this robot answers to.
@@ -330,11 +338,18 @@ impl Firmware {
         let mut compiled: heapless::Vec<Command, { queue::CAPACITY }> = heapless::Vec::new();
         let mut count = 0usize;
         let mut needed = 0;
+        let mut offset = 0;
         for item in abi::iter(payload) {
             let instruction = match item {
                 Ok(i) => i,
                 Err(e) => return self.reject(e, now_ms),
             };
+            if instruction.is_extension() && !self.profile.extensions {
+                // A robot with the spec's firmware does not know the opcode.
+                let opcode = instruction.opcode();
+                return self.reject(ProtocolError::UnknownOpcode { opcode, offset }, now_ms);
+            }
+            offset += instruction.encoded_len();
             count += 1;
             for c in command::compile(instruction, &self.profile) {
                 needed += c.size();
@@ -391,6 +406,9 @@ impl Firmware {
                         self.started_at = now;
                         self.start_counts = counts;
                         self.grabbers = self.grabbers.after(c.op);
+                        if let Op::SpdSet(speed) = c.op {
+                            self.speed = speed.min(255);
+                        }
                         self.event(Event::Started {
                             command: c,
                             at_ms: now,
@@ -427,7 +445,12 @@ impl Firmware {
         self.apply(hal, Outputs::default());
     }
 
-    fn apply(&mut self, hal: &mut impl Hal, outputs: Outputs) {
+    fn apply(&mut self, hal: &mut impl Hal, mut outputs: Outputs) {
+        if self.speed < 255 {
+            // SPD_SET scales every wheel power; 255 leaves them exact.
+            let scale = i32::from(self.speed);
+            outputs.wheels = outputs.wheels.map(|w| (i32::from(w) * scale / 255) as i16);
+        }
         hal.set_wheels(outputs.wheels);
         hal.set_grabber(outputs.grabber);
         hal.set_kicker(outputs.kicker);

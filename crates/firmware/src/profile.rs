@@ -36,6 +36,14 @@ pub struct Sequences {
     pub move_brake: u16,
     /// The smallest SPIN in arc-minutes; smaller non-zero SPINs are raised to it.
     pub min_spin: i16,
+    /// The BRAKE after each move of the extension instructions (MV,
+    /// HOLD_SPIN, ARC): 100 ms in the final 2016 firmware.
+    #[serde(default = "extension_brake")]
+    pub extension_brake: u16,
+}
+
+const fn extension_brake() -> u16 {
+    100
 }
 
 /// Motor powers, 0 to 255.
@@ -118,6 +126,11 @@ pub struct RobotProfile {
     /// Milliseconds within which a packet identical to the last one run is
     /// taken for a resend: acknowledged, not run again.
     pub repeat_window: u32,
+    /// Whether the robot runs the final 2016 firmware's extension
+    /// instructions (MV, HOLD_SPIN, SPD_SET, ARC). Off by default: a robot
+    /// with the spec's firmware rejects them as unknown opcodes.
+    #[serde(default)]
+    pub extensions: bool,
 }
 
 impl Default for RobotProfile {
@@ -149,6 +162,7 @@ impl Default for RobotProfile {
                 close_again: 200,
                 move_brake: 200,
                 min_spin: 300,
+                extension_brake: extension_brake(),
             },
             powers: Powers {
                 drive: 255,
@@ -170,6 +184,7 @@ impl Default for RobotProfile {
             move_timeout: 6000,
             message_interval: 100,
             repeat_window: 10000,
+            extensions: false,
         }
     }
 }
