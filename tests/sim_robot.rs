@@ -22,24 +22,26 @@ struct Bench {
 
 impl Bench {
     fn new(seed: u64) -> Bench {
+        Bench::with(seed, RobotProfile::default())
+    }
+
+    /// A bench whose robot runs `profile`, the PC's link matching it.
+    fn with(seed: u64, profile: RobotProfile) -> Bench {
         let params = SimParams::default();
         let mut physics = Physics::new(&Pitch::built_in(0).unwrap(), &params, 0.005);
         let body = physics.add_robot(DVec2::new(-500.0, 0.0), 0.0);
         physics.place_ball(DVec2::new(1000.0, 600.0), DVec2::ZERO);
         let (pc, far) = ChannelEndpoint::pair();
-        let robot = SimRobot::new(
-            Address::Defender,
-            RobotProfile::default(),
-            body,
-            far,
-            &params,
-            seed,
-        );
+        let config = LinkConfig {
+            extensions: profile.extensions,
+            ..LinkConfig::default()
+        };
+        let robot = SimRobot::new(Address::Defender, profile, body, far, &params, seed);
         Bench {
             physics,
             robot,
             pc,
-            link: Link::new(Address::Defender, LinkConfig::default(), seed),
+            link: Link::new(Address::Defender, config, seed),
             ms: 0,
         }
     }
@@ -138,4 +140,169 @@ fn the_robot_grabs_a_ball_in_front_of_it_and_kicks_it() {
     assert_eq!(b.robot.kicks, 1);
     let v = b.physics.ball_velocity();
     assert!(v.x > 1500.0 && v.y.abs() < 200.0, "kicked forward: {v}");
+}
+
+/// The robot as the simulator runs it: the final firmware, its odometry
+/// calibrated to the simulated body.
+fn final_firmware(seed: u64) -> Bench {
+    Bench::with(seed, SimParams::default().robot_profile())
+}
+
+/// The ABI angle (clockwise arc-minutes) of a counter-clockwise heading.
+fn abi_angle(heading: f64) -> i16 {
+    (-heading.to_degrees() * 60.0).round() as i16
+}
+
+#[test]
+fn mv_ends_within_30_mm_and_5_degrees_of_its_target_pose() {
+    use tractor_crab::protocol::abi::AbiPose;
+    use tractor_crab::world::geometry::wrap_angle;
+    // Targets around the robot: ahead, behind, to each side, diagonal, with
+    // a final heading of their own.
+    let moves = [
+        (DVec2::new(400.0, 0.0), 90.0),
+        (DVec2::new(-300.0, 250.0), -45.0),
+        (DVec2::new(0.0, -500.0), 0.0),
+        (DVec2::new(350.0, 350.0), 180.0),
+        (DVec2::new(-200.0, -400.0), 30.0),
+    ];
+    for seed in 1..=5u64 {
+        for &(offset, face) in &moves {
+            let mut b = final_firmware(seed);
+            let (start, h) = b.pose();
+            let target = start + offset;
+            let face = wrap_angle(h + f64::to_radians(face));
+            let pose = |p: DVec2, heading: f64| AbiPose {
+                x: p.x.round() as i16,
+                y: p.y.round() as i16,
+                angle: abi_angle(heading),
+            };
+            b.send(&[Instruction::Mv {
+                from: pose(start, h),
+                to: pose(target, face),
+            }]);
+            b.run(12000);
+            let (end, h2) = b.pose();
+            let miss = end.distance(target);
+            let turn = wrap_angle(h2 - face).to_degrees();
+            assert!(
+                miss < 30.0 && turn.abs() < 5.0,
+                "seed {seed}, to {offset} facing {:.0}: {miss:.1} mm and {turn:.1} deg off",
+                face.to_degrees()
+            );
+        }
+    }
+}
+
+#[test]
+fn hold_spin_turns_with_the_ball_held() {
+    let mut b = final_firmware(3);
+    let (at, h) = b.pose();
+    b.physics
+        .place_ball(at + DVec2::new(170.0, 0.0), DVec2::ZERO);
+    b.send(&[Instruction::GrabberClose]);
+    b.run(2000);
+    assert!(b.physics.robots()[0].holds, "held");
+    b.send(&[Instruction::HoldSpin(-5400)]);
+    b.run(4000);
+    let (_, h2) = b.pose();
+    let turned = tractor_crab::world::geometry::wrap_angle(h2 - h).to_degrees();
+    assert!((turned - 90.0).abs() < 10.0, "turned {turned:.1}");
+    assert!(b.physics.robots()[0].holds, "still held after the turn");
+    assert_eq!(b.robot.hal.grabber(), 0, "motors off once done");
+}
+
+#[test]
+fn spd_set_slows_the_robot_and_keeps_the_distance() {
+    let mut full = final_firmware(4);
+    let mut slow = final_firmware(4);
+    slow.send(&[Instruction::SpdSet(85), Instruction::Strait(300)]);
+    full.send(&[Instruction::Strait(300)]);
+    let (a0, _) = full.pose();
+    let (b0, _) = slow.pose();
+    full.run(600);
+    slow.run(600);
+    let early = |b: &Bench, s: DVec2| b.pose().0.distance(s);
+    // A third of the power covers about a third of the ground in the same time.
+    let (f, s) = (early(&full, a0), early(&slow, b0));
+    assert!(
+        s < 0.5 * f && s > 0.15 * f,
+        "full {f:.0} mm, slow {s:.0} mm"
+    );
+    slow.run(6000);
+    let went = early(&slow, b0);
+    assert!(
+        (went - 300.0).abs() < 30.0,
+        "slow STRAIT 300 went {went:.0} mm"
+    );
+    assert_eq!(slow.robot.firmware.speed(), 85);
+}
+
+#[test]
+fn arc_bends_its_path_by_the_sign_of_the_radius() {
+    use tractor_crab::world::geometry::wrap_angle;
+    for (radius, ccw) in [(400i16, true), (-400, false)] {
+        let mut b = final_firmware(5);
+        let (start, h) = b.pose();
+        b.send(&[Instruction::Arc {
+            distance: 400,
+            radius,
+        }]);
+        b.run(5000);
+        let (end, h2) = b.pose();
+        let turned = wrap_angle(h2 - h).to_degrees();
+        assert_eq!(
+            turned > 10.0,
+            ccw,
+            "radius {radius}: turned {turned:.1} deg"
+        );
+        assert_eq!(
+            turned < -10.0,
+            !ccw,
+            "radius {radius}: turned {turned:.1} deg"
+        );
+        // About 400 mm of path: the chord is shorter, but not much.
+        let chord = end.distance(start);
+        assert!(
+            chord > 300.0 && chord < 420.0,
+            "radius {radius}: chord {chord:.0}"
+        );
+    }
+}
+
+#[test]
+fn a_spec_robot_rejects_an_extension_and_the_pc_refuses_to_send_one() {
+    // The PC's link, matching the robot's profile, refuses it.
+    let mut b = Bench::new(6);
+    let err = b
+        .link
+        .send(&[Instruction::SpdSet(100)], Duration::ZERO)
+        .unwrap_err();
+    assert!(err.to_string().contains("SPD_SET"), "{err}");
+    // A robot with the spec's firmware sent one anyway rejects it: an ack,
+    // an `e` message naming the opcode, and nothing run.
+    let line = tractor_crab::protocol::Packet::new(
+        Address::Defender,
+        Address::Computer,
+        tractor_crab::protocol::abi::encode(&[Instruction::Strait(100), Instruction::SpdSet(9)]),
+    )
+    .to_line();
+    b.pc.send_raw(line);
+    b.run(20);
+    let lines: Vec<String> = std::iter::from_fn(|| b.pc.recv_raw())
+        .map(|l| String::from_utf8_lossy(&l).into_owned())
+        .collect();
+    assert!(lines.iter().any(|l| l.starts_with("c$")), "{lines:?}");
+    let error = lines
+        .iter()
+        .filter_map(|l| tractor_crab::protocol::decode(l.trim_end().as_bytes()).ok())
+        .find_map(|m| match m {
+            tractor_crab::protocol::Message::Data(p) if p.target == Address::Error => {
+                Some(p.text())
+            }
+            _ => None,
+        })
+        .expect("an error message");
+    assert!(error.contains("0x09"), "{error}");
+    assert_eq!(b.robot.firmware.stats().rejected, 1);
 }

@@ -54,6 +54,20 @@ pub struct SimParams {
     pub radio_latency_ms: u64,
     /// Length of a half, s.
     pub half_s: f64,
+    /// Whether the simulated robots run the final 2016 firmware's extension
+    /// instructions (MV, HOLD_SPIN, SPD_SET, ARC). Both teams' robots are
+    /// the same; a plan that never sends them (`seed.ron`) plays as on the
+    /// spec's firmware.
+    pub extensions: bool,
+    /// Whether the simulated robots' odometry tables are fitted to the
+    /// simulated body, as a team calibrates its robot. The body is linear
+    /// (no start-up slip), so the 2016 tables of `tractor_crab.ron` (false)
+    /// make it go about 30% short on a 100 mm STRAIT and turn about 25% too
+    /// far on a 25 degree SPIN.
+    pub calibrated: bool,
+    /// The wheel strength of our (defender, attacker), times the drawn
+    /// asymmetry: `(0.8, 1.0)` makes our defender's motors 20% weaker.
+    pub our_motor_strength: (f64, f64),
 }
 
 impl Default for SimParams {
@@ -82,6 +96,9 @@ impl Default for SimParams {
             radio_loss: 0.03,
             radio_latency_ms: 10,
             half_s: 300.0,
+            extensions: true,
+            calibrated: true,
+            our_motor_strength: (1.0, 1.0),
         }
     }
 }
@@ -108,6 +125,8 @@ impl SimParams {
             ("lever_mm", p.lever_mm),
             ("camera_fps", p.camera_fps),
             ("half_s", p.half_s),
+            ("our_motor_strength", p.our_motor_strength.0),
+            ("our_motor_strength", p.our_motor_strength.1),
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -124,6 +143,30 @@ impl SimParams {
             }
         }
         Ok(p)
+    }
+
+    /// The profile the simulated robots run: the built-in one (with the
+    /// extensions when `extensions`), its odometry fitted to the body when
+    /// `calibrated`.
+    pub fn robot_profile(&self) -> crate::firmware::RobotProfile {
+        use crate::firmware::odometry::Table;
+        let mut p = if self.extensions {
+            crate::firmware::profile::final_firmware()
+        } else {
+            crate::firmware::RobotProfile::default()
+        };
+        if self.calibrated {
+            // The encoder sum counts all four wheels; a spin turns each
+            // wheel's travel over the lever.
+            let mm = self.mm_per_count / 4.0;
+            let linear = |per_count: f64| Table {
+                points: [(0, 0.0)].into_iter().collect(),
+                beyond: per_count as f32,
+            };
+            p.distance = linear(mm);
+            p.rotation = linear((mm / self.lever_mm).to_degrees() * 60.0);
+        }
+        p
     }
 
     /// The shipped `assets/sim.ron`.

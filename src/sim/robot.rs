@@ -112,6 +112,13 @@ impl SimRobot {
         self.ms = 0;
     }
 
+    /// Scale every wheel's strength, for a robot with weaker motors.
+    pub fn weaken(&mut self, strength: f64) {
+        for s in &mut self.hal.params.strength {
+            *s *= strength;
+        }
+    }
+
     /// Where the robot is and faces.
     pub fn pose(&self, physics: &Physics) -> (DVec2, f64) {
         physics.robot_pose(self.body)
