@@ -13,6 +13,7 @@ mod radio;
 mod robot;
 mod setup;
 mod sim;
+mod sweep;
 mod vision;
 
 use std::path::{Path, PathBuf};

@@ -16,6 +16,7 @@ use crate::sim::camera::CameraMode;
 use crate::sim::game::{Match, MatchConfig, MatchStats};
 use crate::sim::params::SimParams;
 use crate::sim::referee::{Call, index, other};
+use crate::sim::summary::Summary;
 use crate::world::{Side, TeamColor};
 
 /// The flags of `crab --sim`.
@@ -75,9 +76,19 @@ pub struct SimArgs {
     /// Matches played at once [default: the number of cores].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
-    /// Write each match's figures (or the drill's) to this JSON file.
+    /// Write each match's figures (or the drill's) to this JSON file, a list
+    /// of one object per match.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Write the summary (results, win rate and its 95% interval, goals per
+    /// match, own goals, what the goals came from) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    pub summary_json: Option<PathBuf>,
+    /// Play the matches for every value of one of our plan's params:
+    /// `PARAM=LO..HI:STEPS`, the ends in the param's unit as the plan writes
+    /// them (`close_time=S(0.8)..S(1.4):4`). Twice for a grid.
+    #[arg(long, value_name = "PARAM=LO..HI:STEPS", value_parser = super::sweep::Sweep::parse)]
+    pub sweep: Vec<super::sweep::Sweep>,
     /// Run a drill instead of matches.
     #[arg(long, value_enum)]
     pub drill: Option<Drill>,
@@ -276,15 +287,17 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     base.camera = args.camera_mode;
     base.seed = args.seed;
     if let Some(drill) = args.drill {
+        base.ours = crate::sim::drill::drill_plan(&ours, &base.ours, drill == Drill::Grab)
+            .map_err(anyhow::Error::msg)?;
         return run_drill(drill, base, args);
     }
     if args.matches == 0 {
         bail!("--matches 0: give at least 1");
     }
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, args.matches as usize);
+    let jobs = jobs(args);
+    if !args.sweep.is_empty() {
+        return super::sweep::run(args, &ours, &theirs, base, jobs);
+    }
     println!(
         "{} matches of {} against {} ({} s halves), seeds {}..{}, {jobs} at a time",
         args.matches,
@@ -294,7 +307,41 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
         args.seed,
         args.seed + u64::from(args.matches) - 1
     );
-    let bar = indicatif::ProgressBar::new(u64::from(args.matches));
+    let results = play_all(&base, args.seed, args.matches, jobs, true)?;
+    let rows: Vec<(MatchStats, TeamColor)> =
+        results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
+    let summary = Summary::of(&rows);
+    print!("{}", summary.table(base.our_color));
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&results)?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    write_json(args.summary_json.as_ref(), &summary)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The matches played at once: `--jobs`, or one per core, at most one per match.
+pub fn jobs(args: &SimArgs) -> usize {
+    args.jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, args.matches.max(1) as usize)
+}
+
+/// Play `matches` matches of `base` with seeds from `seed`, `jobs` at a
+/// time; the results in seed order, so the same whatever `jobs` is.
+pub fn play_all(
+    base: &MatchConfig,
+    seed: u64,
+    matches: u32,
+    jobs: usize,
+    progress: bool,
+) -> Result<Vec<MatchResult>> {
+    let bar = if progress {
+        indicatif::ProgressBar::new(u64::from(matches))
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{bar:40} {pos}/{len} matches, {elapsed} ({eta} left)",
@@ -303,17 +350,17 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     );
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<MatchResult, String>>>> =
-        Mutex::new(vec![None; args.matches as usize]);
+        Mutex::new(vec![None; matches as usize]);
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= args.matches as usize {
+                    if i >= matches as usize {
                         break;
                     }
                     let mut config = base.clone();
-                    config.seed = args.seed + i as u64;
+                    config.seed = seed + i as u64;
                     let result = play(config).map_err(|e| e.to_string());
                     if let Ok(mut r) = results.lock() {
                         r[i] = Some(result);
@@ -324,22 +371,13 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
         }
     });
     bar.finish_and_clear();
-    let results: Vec<MatchResult> = results
+    results
         .into_inner()
         .map_err(|_| anyhow::anyhow!("a match thread panicked"))?
         .into_iter()
         .map(|r| r.unwrap_or_else(|| Err("not played".into())))
         .collect::<Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("a match failed: {e}"))?;
-    let rows: Vec<(MatchStats, TeamColor)> =
-        results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
-    print_table(&rows, base.our_color);
-    if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&results)?;
-        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+        .map_err(|e| anyhow::anyhow!("a match failed: {e}"))
 }
 
 /// Play one match to the end.
@@ -358,42 +396,7 @@ pub fn play(config: MatchConfig) -> Result<MatchResult, crate::vision::VisionErr
 
 /// The table of `crab sim`: our side of every match.
 fn print_table(rows: &[(MatchStats, TeamColor)], ours: TeamColor) {
-    let (mut w, mut d, mut l) = (0, 0, 0);
-    let mut sum = [0u32; 5];
-    let (mut poss, mut control, mut ticks) = (0.0, 0.0, 0u64);
-    for (s, c) in rows {
-        let (u, t) = (index(*c), index(other(*c)));
-        match s.goals[u].cmp(&s.goals[t]) {
-            std::cmp::Ordering::Greater => w += 1,
-            std::cmp::Ordering::Equal => d += 1,
-            std::cmp::Ordering::Less => l += 1,
-        }
-        sum[0] += s.goals[u];
-        sum[1] += s.goals[t];
-        sum[2] += s.shots[u];
-        sum[3] += s.saves[u];
-        sum[4] += s.own_goals[u];
-        let total = s.possession_s[0] + s.possession_s[1];
-        if total > 0.0 {
-            poss += s.possession_s[u] / total;
-        }
-        control += s.control_s[u];
-        ticks += s.ticks;
-    }
-    let n = rows.len().max(1) as f64;
-    println!("{:<28} {}", "our team", format!("{ours:?}").to_lowercase());
-    println!("{:<28} {}", "matches", rows.len());
-    println!("{:<28} {w} / {d} / {l}", "won / drawn / lost");
-    println!("{:<28} {} / {}", "goals for / against", sum[0], sum[1]);
-    println!("{:<28} {}", "shots", sum[2]);
-    println!("{:<28} {}", "saves by our defender", sum[3]);
-    println!("{:<28} {:.0}%", "possession", poss / n * 100.0);
-    println!("{:<28} {}", "own goals", sum[4]);
-    println!(
-        "{:<28} {:.1} us",
-        "mean decision latency",
-        control / ticks.max(1) as f64 * 1e6
-    );
+    print!("{}", Summary::of(rows).table(ours));
 }
 
 fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<ExitCode> {
@@ -426,7 +429,7 @@ fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<Ex
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_json(path: Option<&PathBuf>, value: &impl serde::Serialize) -> Result<()> {
+pub(super) fn write_json(path: Option<&PathBuf>, value: &impl serde::Serialize) -> Result<()> {
     if let Some(path) = path {
         std::fs::write(path, serde_json::to_string_pretty(value)?)
             .with_context(|| format!("writing {}", path.display()))?;

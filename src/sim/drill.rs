@@ -33,6 +33,65 @@ pub struct GrabReport {
 /// Seconds a grab may take.
 pub const GRAB_TIMEOUT: f64 = 30.0;
 
+/// The goal of the plan a drill plays for our defender: `GetBall` for the
+/// grab drill, `Defend` for the shots drill.
+pub fn drill_goal(grab: bool) -> &'static str {
+    if grab { "GetBall" } else { "Defend" }
+}
+
+/// The plan a drill plays: `plan`'s own goals, our defender given the
+/// drill's goal throughout (releasing a held ball in the grab drill, so it
+/// can repeat); robot 1's role is redefined, and the other robot does not
+/// play. Any plan with that goal can be
+/// drilled, the 2016 baseline as well as the game.
+pub fn drill_plan(
+    plan: &std::path::Path,
+    compiled: &crate::plan::Plan,
+    grab: bool,
+) -> Result<crate::plan::Plan, String> {
+    let goal = drill_goal(grab);
+    let role = compiled
+        .role_of(crate::protocol::Address::Defender)
+        .map(|r| compiled.roles[r].name.clone())
+        .ok_or_else(|| format!("{}: robot 1 plays no role to drill", plan.display()))?;
+    let name = plan
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| format!("{}: not a plan file name", plan.display()))?;
+    let release = if grab {
+        r#"(when: HasBall, goal: "DrillRelease"),"#
+    } else {
+        ""
+    };
+    let text = format!(
+        r#"(
+            extends: "{name}",
+            roles: {{
+                "{role}": [(when: GameState(Stopped), goal: "DrillHold"), {release} (when: Always, goal: "{goal}")],
+            }},
+            goals: {{
+                "DrillHold": [(when: Always, action: Brake)],
+                "DrillRelease": [(when: Always, action: OpenGrabbers)],
+            }},
+        )"#
+    );
+    let dir = plan.parent().unwrap_or(std::path::Path::new("."));
+    let origin = dir.join(format!("({goal} drill of {name})"));
+    let compiled = crate::plan::compile(&text, &origin.to_string_lossy()).map_err(|e| {
+        let e = e.to_string();
+        if e.contains(&format!("`{goal}`")) || e.contains("unknown goal") {
+            format!(
+                "the {} drill plays the plan's `{goal}` goal, and {} has none",
+                if grab { "grab" } else { "shots" },
+                plan.display()
+            )
+        } else {
+            e
+        }
+    })?;
+    Ok(compiled.0)
+}
+
 /// A match with only our defender, in normal play, settled on its spot.
 fn drill_match(mut config: MatchConfig) -> Result<Match, VisionError> {
     let ours = config.our_color;

@@ -23,7 +23,6 @@ use super::robot::SimRobot;
 use crate::app::{MatchSetup, add_match_plugins};
 use crate::comms::faults::Faults;
 use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
-use crate::firmware::profile::RobotProfile;
 use crate::plan::Plan;
 use crate::plan::reload::ActivePlan;
 use crate::protocol::Address;
@@ -112,12 +111,29 @@ pub struct MatchStats {
     pub saves: [u32; 2],
     /// Goals scored into the team's own goal (last touch theirs).
     pub own_goals: [u32; 2],
+    /// Of those, the ones its defender touched last.
+    pub own_goals_by_defender: [u32; 2],
+    /// What each team's goals came from.
+    pub sources: [GoalSources; 2],
     /// Seconds the team last touched the ball.
     pub possession_s: [f64; 2],
     /// Wall-clock seconds spent in the team's control ticks.
     pub control_s: [f64; 2],
     /// Control ticks run.
     pub ticks: u64,
+}
+
+/// What a team's goals came from, by the last touch before the ball went in.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct GoalSources {
+    /// A kick of the scoring team.
+    pub shot: u32,
+    /// A scoring robot's touch that was not a kick (a push or a bounce).
+    pub deflection: u32,
+    /// The other team's touch: their own goal.
+    pub own_goal: u32,
+    /// Nobody touched the ball since it was put in play.
+    pub untouched: u32,
 }
 
 /// A match being played.
@@ -142,6 +158,8 @@ pub struct Match {
     /// The figures so far.
     pub stats: MatchStats,
     last_touch: Option<usize>,
+    /// Whether the last touch was a kick.
+    last_kicked: bool,
     kicks_seen: [u32; 4],
     /// A kickoff to call, when, and by whom.
     pending_kickoff: Option<(u64, TeamColor)>,
@@ -176,7 +194,11 @@ impl Match {
         } = config;
         let tick_ms = (1000.0 / world.tick_rate).round().max(1.0) as u32;
         let mut physics = Physics::new(&pitch, &sim, f64::from(PHYSICS_MS) / 1000.0);
-        let profile = RobotProfile::default();
+        let profile = sim.robot_profile();
+        let link_config = LinkConfig {
+            extensions: sim.extensions,
+            ..LinkConfig::default()
+        };
         let faults = Faults {
             loss: sim.radio_loss,
             latency: Duration::from_millis(sim.radio_latency_ms),
@@ -210,16 +232,22 @@ impl Match {
                 };
                 let (pc, robot) = ChannelEndpoint::pair();
                 let s = seed.wrapping_mul(31).wrapping_add(k as u64 * 7 + 1);
-                let link = Link::new(id, LinkConfig::default(), s);
+                let link = Link::new(id, link_config, s);
                 radios.insert(
                     id,
                     Radio::new(link, Box::new(pc)).with_faults(faults, faults, s + 3),
                 );
                 let body = physics.add_robot(DVec2::ZERO, 0.0);
-                robots.push((
-                    k,
-                    SimRobot::new(id, profile.clone(), body, robot, &sim, s + 5),
-                ));
+                let mut sim_robot = SimRobot::new(id, profile.clone(), body, robot, &sim, s + 5);
+                if color == our_color {
+                    let (defender, attacker) = sim.our_motor_strength;
+                    sim_robot.weaken(if id == Address::Defender {
+                        defender
+                    } else {
+                        attacker
+                    });
+                }
+                robots.push((k, sim_robot));
             }
             let mut app = headless_app(Duration::from_millis(u64::from(tick_ms)));
             add_match_plugins(
@@ -253,6 +281,7 @@ impl Match {
             tick_ms,
             stats: MatchStats::default(),
             last_touch: None,
+            last_kicked: false,
             kicks_seen: [0; 4],
             pending_kickoff: None,
             threat: None,
@@ -403,6 +432,7 @@ impl Match {
                 self.stats.shots[index(self.plates[k].0)] += r.kicks - self.kicks_seen[k];
                 self.kicks_seen[k] = r.kicks;
                 self.last_touch = Some(k);
+                self.last_kicked = true;
             } else if self.physics.touches(r.body, reach) {
                 // A defender meeting a ball that came at its own goal saves it.
                 if let Some((side, false)) = self.threat
@@ -411,6 +441,10 @@ impl Match {
                 {
                     self.stats.saves[index(self.plates[k].0)] += 1;
                     self.threat = Some((side, true));
+                }
+                // Touching the ball just kicked is the same kick going on.
+                if self.last_touch != Some(k) {
+                    self.last_kicked = false;
                 }
                 self.last_touch = Some(k);
             }
@@ -444,11 +478,18 @@ impl Match {
             Call::Goal { scorer, into } => {
                 self.stats.goals[index(scorer)] += 1;
                 let conceding = self.referee.defender_of(into);
-                if self
-                    .last_touch
-                    .is_some_and(|k| self.plates[k].0 == conceding)
-                {
-                    self.stats.own_goals[index(conceding)] += 1;
+                let source = &mut self.stats.sources[index(scorer)];
+                match self.last_touch {
+                    Some(k) if self.plates[k].0 == conceding => {
+                        source.own_goal += 1;
+                        self.stats.own_goals[index(conceding)] += 1;
+                        if self.plates[k].1 == self.defender_plate {
+                            self.stats.own_goals_by_defender[index(conceding)] += 1;
+                        }
+                    }
+                    Some(_) if self.last_kicked => source.shot += 1,
+                    Some(_) => source.deflection += 1,
+                    None => source.untouched += 1,
                 }
                 self.last_touch = None;
                 self.threat = None;

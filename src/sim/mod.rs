@@ -8,7 +8,8 @@
 //! - [`camera`]: noisy, delayed detections of the true poses;
 //! - [`referee`]: goals, halves, the final whistle;
 //! - [`game`]: a match: physics, robots, camera, referee and one control app per team;
-//! - [`drill`]: the shots and grab drills.
+//! - [`drill`]: the shots and grab drills;
+//! - [`summary`]: many matches' figures, the win rate with its Wilson interval.
 
 pub mod camera;
 pub mod drill;
@@ -17,3 +18,4 @@ pub mod params;
 pub mod physics;
 pub mod referee;
 pub mod robot;
+pub mod summary;
