@@ -109,6 +109,11 @@ impl Link {
         self.target
     }
 
+    /// Whether the robot runs the extension instructions.
+    pub fn extensions(&self) -> bool {
+        self.config.extensions
+    }
+
     /// The packet waiting for its ack.
     pub fn pending(&self) -> Option<&Pending> {
         self.pending.as_ref()

@@ -17,7 +17,7 @@ use indexmap::IndexMap;
 
 use super::files::PlanFile;
 use super::logic::{self, Cond};
-use super::params::{Beliefs, Timing};
+use super::params::{Beliefs, Replanning, Timing};
 use super::resolve::{Ctx, From, kind_of, merge};
 use super::spec::{InterruptSpec, RuleSpec, StepSpec};
 use super::vocabulary::{Kind, MAX_ARGS, Vocabulary};
@@ -114,6 +114,8 @@ pub struct Plan {
     pub timing: Timing,
     /// What Assess believes.
     pub beliefs: Beliefs,
+    /// When a robot decides before its delay runs out.
+    pub replanning: Replanning,
     /// The roles.
     pub roles: Vec<Role>,
     /// Which role (index into `roles`) each robot plays.
@@ -190,9 +192,13 @@ pub fn compile_files(
     for (slot, (name, kind)) in timing.iter_mut().zip(Timing::PARAMS) {
         *slot = ctx.need(name, kind, last, params_at, "the planner's timing")?;
     }
-    let mut beliefs = [0.0; 7];
+    let mut beliefs = [0.0; 10];
     for (slot, (name, kind)) in beliefs.iter_mut().zip(Beliefs::PARAMS) {
         *slot = ctx.need(name, kind, last, params_at, "the planner's beliefs")?;
+    }
+    let mut replanning = [0.0; 6];
+    for (slot, (name, kind)) in replanning.iter_mut().zip(Replanning::PARAMS) {
+        *slot = ctx.need(name, kind, last, params_at, "the planner's replanning")?;
     }
 
     let goal_specs = merge(files, |f| &f.spec.goals);
@@ -284,6 +290,7 @@ pub fn compile_files(
             .collect(),
         timing: Timing::from_values(timing),
         beliefs: Beliefs::from_values(beliefs),
+        replanning: Replanning::from_values(replanning),
         roles,
         robots,
         goals,
@@ -495,11 +502,14 @@ fn check(
         if logic::can_all_fail(&conds) {
             warnings.push(warning(from.file, at, format!("goal `{name}`: all its actions can be inapplicable at once (then the robot does nothing)")));
         }
-        if !plan
-            .roles
-            .iter()
-            .flat_map(|r| &r.rules)
-            .any(|r| r.goal == g)
+        // A goal of an extended file is a library entry: it may go unused.
+        let own = from.file == ctx.files.len() - 1;
+        if own
+            && !plan
+                .roles
+                .iter()
+                .flat_map(|r| &r.rules)
+                .any(|r| r.goal == g)
         {
             warnings.push(warning(
                 from.file,

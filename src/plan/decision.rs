@@ -60,6 +60,14 @@ pub struct DecisionClock {
     pub braked_until: f64,
     /// Whether it decides this tick.
     pub due: bool,
+    /// What the last decision assumed, to replan when the world departs.
+    pub assumed: super::replan::Assumed,
+    /// Why it decides before its delay ran out, this tick.
+    pub departure: Option<super::replan::Departure>,
+    /// Its heading on the last tick, to tell a finished turn.
+    pub heading_before: f64,
+    /// Where and facing where it stood still, and since when.
+    pub still_since: (glam::DVec2, f64, f64),
 }
 
 /// The goal the role's rules chose.
@@ -131,6 +139,14 @@ pub struct Memory {
     pub threshold: RotationThreshold,
     /// Which side the next wiggle swings to.
     pub wiggle_right: bool,
+    /// Where this decision's action moves the robot (set by the action,
+    /// taken when the decision is recorded): the replanning target.
+    pub target: Option<DVec2>,
+    /// The heading a turn-only action turns the robot to (taken likewise).
+    pub face: Option<f64>,
+    /// Whether the last packet left the wheels slowed (SPD_SET below 255):
+    /// the next one starts at full power again.
+    pub slowed: bool,
 }
 
 /// What a robot believes about its grabbers (it does not sense them).

@@ -42,6 +42,8 @@ pub enum Atom {
     BallSeen,
     /// The ball is within this many mm of the robot.
     BallWithin(f64),
+    /// A shot at the open part of their goal clears every opponent by this many mm.
+    ShotOpen(f64),
 }
 
 /// A compiled precondition.
@@ -105,6 +107,7 @@ pub fn describe_atom(a: &Atom) -> String {
         Atom::BallNearOurGoal(d) => format!("BallNearOurGoal({d} mm)"),
         Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
         Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
+        Atom::ShotOpen(d) => format!("ShotOpen({d} mm)"),
         other => format!("{other:?}"),
     }
 }

@@ -15,6 +15,7 @@
 //!   the defending point, wiggle, interception, the pass scan.
 
 pub mod actions;
+pub mod aim;
 pub mod compile;
 pub mod decision;
 pub mod explain;
@@ -24,6 +25,7 @@ pub mod logic;
 pub mod params;
 pub mod plugin;
 pub mod reload;
+pub mod replan;
 pub mod resolve;
 pub mod scene;
 pub mod situation;
@@ -46,6 +48,24 @@ pub fn load(path: &Path) -> Result<(Plan, Vec<Warning>), AssetError> {
 /// Read and compile a plan file with a vocabulary of actions.
 pub fn load_with(path: &Path, vocabulary: &Vocabulary) -> Result<(Plan, Vec<Warning>), AssetError> {
     compile::compile_files(&files::read_chain(path)?, vocabulary)
+}
+
+/// Read and compile a plan file with some params replaced, as if the plan
+/// file itself set them: what `crab sim --sweep` plays. The names and units
+/// are the caller's to check against the plan's own params.
+pub fn load_overriding(
+    path: &Path,
+    overrides: &[(String, spec::Quantity)],
+) -> Result<(Plan, Vec<Warning>), AssetError> {
+    let mut chain = files::read_chain(path)?;
+    if let Some(last) = chain.last_mut() {
+        let at = last.spans.section("params");
+        for (name, q) in overrides {
+            last.spec.params.insert(name.clone(), *q);
+            last.spans.params.entry(name.clone()).or_insert(at);
+        }
+    }
+    compile::compile_files(&chain, &actions::built_in_vocabulary())
 }
 
 /// Compile plan text with the built-in actions; `origin` names it in

@@ -1,4 +1,4 @@
-//! The params every plan needs, typed: the delay model, stale braking, the rotation threshold and the beliefs.
+//! The params every plan needs, typed: the delay model, stale braking, the rotation threshold, replanning and the beliefs.
 //!
 //! The compiler fills these from the plan's `params` (checking each one's
 //! unit), so nothing reads a param by name at run time. The shipped
@@ -137,11 +137,21 @@ pub struct Beliefs {
     pub defend_angle_min: f64,
     /// ... and at most, radians.
     pub defend_angle_max: f64,
+    /// With closed grabbers, a seen ball counts as held only when it is
+    /// ahead of the robot and within half this of its forward axis, mm (the
+    /// 2016 belief, distance only, is a width larger than the pitch).
+    pub has_ball_width: f64,
+    /// `FastestToBall` judges each robot's time to the ball: its distance
+    /// at this speed, mm/s ...
+    pub reach_speed: f64,
+    /// ... plus this for every half turn it needs to face the ball, s (0,
+    /// the 2016 rule, makes it the nearest robot).
+    pub reach_half_turn: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 7] = [
+    pub const PARAMS: [(&'static str, Kind); 10] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -149,10 +159,13 @@ impl Beliefs {
         ("defend_radius", Kind::Length),
         ("defend_angle_min", Kind::Angle),
         ("defend_angle_max", Kind::Angle),
+        ("has_ball_width", Kind::Length),
+        ("reach_speed", Kind::Speed),
+        ("reach_half_turn", Kind::Time),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 7]) -> Beliefs {
+    pub fn from_values(v: [f64; 10]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -161,6 +174,66 @@ impl Beliefs {
             defend_radius: v[4],
             defend_angle_min: v[5],
             defend_angle_max: v[6],
+            has_ball_width: v[7],
+            reach_speed: v[8],
+            reach_half_turn: v[9],
+        }
+    }
+
+    /// A robot's time to the ball: travel at `reach_speed` plus its turn to
+    /// face the ball at `reach_half_turn` a half turn, s.
+    pub fn time_to_reach(&self, at: glam::DVec2, heading: f64, ball: glam::DVec2) -> f64 {
+        let d = ball - at;
+        let turn = crate::world::geometry::wrap_angle(d.y.atan2(d.x) - heading).abs();
+        d.length() / self.reach_speed.max(1.0) + self.reach_half_turn * turn / std::f64::consts::PI
+    }
+}
+
+/// When a robot decides before its delay runs out: the world departed from
+/// what its last decision assumed. Each trigger is off at a length larger
+/// than the pitch (the 2016 planner had none); none fires sooner than
+/// `replan_limit` after the last decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Replanning {
+    /// At most one decision per robot this often, s: its packet rate's bound.
+    pub replan_limit: f64,
+    /// Decide again when the ball is this far from where the last decision
+    /// saw it, mm.
+    pub replan_ball_moved: f64,
+    /// ... when a robot comes within this of the robot's path to its
+    /// target, having not been there at the decision, mm.
+    pub replan_path_clearance: f64,
+    /// ... when the robot is within this of its target: the action is done
+    /// early, mm.
+    pub replan_arrived: f64,
+    /// ... when a turn-only action left the robot within this of its
+    /// heading, and it has stopped turning, radians.
+    pub replan_turned: f64,
+    /// ... when a robot whose action moves or turns it has stood still
+    /// this long (and twice this has passed since the decision), s.
+    pub replan_still: f64,
+}
+
+impl Replanning {
+    /// The params, in the order of the fields.
+    pub const PARAMS: [(&'static str, Kind); 6] = [
+        ("replan_limit", Kind::Time),
+        ("replan_ball_moved", Kind::Length),
+        ("replan_path_clearance", Kind::Length),
+        ("replan_arrived", Kind::Length),
+        ("replan_turned", Kind::Angle),
+        ("replan_still", Kind::Time),
+    ];
+
+    /// From values in the order of [`Replanning::PARAMS`].
+    pub fn from_values(v: [f64; 6]) -> Replanning {
+        Replanning {
+            replan_limit: v[0],
+            replan_ball_moved: v[1],
+            replan_path_clearance: v[2],
+            replan_arrived: v[3],
+            replan_turned: v[4],
+            replan_still: v[5],
         }
     }
 }
@@ -177,6 +250,21 @@ mod tests {
         ];
         v.copy_from_slice(&given);
         Timing::from_values(v)
+    }
+
+    #[test]
+    fn the_time_to_reach_counts_the_turn() {
+        let mut v = [0.0; 10];
+        v[8] = 300.0;
+        let nearest = Beliefs::from_values(v);
+        let ball = glam::DVec2::new(600.0, 0.0);
+        // The 2016 rule: distance only.
+        assert_eq!(nearest.time_to_reach(glam::DVec2::ZERO, 3.0, ball), 2.0);
+        v[9] = 1.0;
+        let timed = Beliefs::from_values(v);
+        let facing = timed.time_to_reach(glam::DVec2::ZERO, 0.0, ball);
+        let away = timed.time_to_reach(glam::DVec2::ZERO, std::f64::consts::PI, ball);
+        assert_eq!((facing, away), (2.0, 3.0));
     }
 
     #[test]

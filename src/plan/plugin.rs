@@ -105,11 +105,18 @@ pub fn attach_planner(
                 last_at: None,
                 braked_until: f64::INFINITY,
                 due: false,
+                assumed: Default::default(),
+                departure: None,
+                heading_before: 0.0,
+                still_since: (glam::DVec2::ZERO, 0.0, 0.0),
             },
             Memory {
                 catch_point: None,
                 threshold: timing.threshold(),
                 wiggle_right: true,
+                target: None,
+                face: None,
+                slowed: false,
             },
             Situation::default(),
             CurrentGoal::default(),
@@ -136,17 +143,35 @@ fn seen(t: &Tracking) -> bool {
     matches!(t.freshness, Freshness::Fresh | Freshness::Stale)
 }
 
+/// What Assess reads besides the world: our side of the pitch (the team
+/// frame), the links (does a robot run the extensions?) and the pitch
+/// (where are the walls?), the last two perhaps absent.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct Setting<'w> {
+    sides: Res<'w, Sides>,
+    radios: Option<Res<'w, crate::comms::Radios>>,
+    pitch: Option<Res<'w, crate::world::Pitch>>,
+}
+
 /// Each robot we control: what it sees, and what the plan's beliefs make of it.
 #[allow(clippy::type_complexity)]
 pub fn assess_situations(
     plan: Res<ActivePlan>,
     state: Res<GameState>,
-    sides: Res<Sides>,
     goals: Query<&Goal>,
     balls: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
     robots: Query<(Entity, &Pose, &Heading, &Tracking, Has<Controlled>), With<Robot>>,
-    mut ours: Query<(Entity, &Grabbers, &mut Situation)>,
+    setting: Setting,
+    mut ours: Query<(Entity, &Controlled, &Grabbers, &mut Situation)>,
 ) {
+    let Setting {
+        sides,
+        radios,
+        pitch,
+    } = setting;
+    let field_half = pitch.as_ref().map_or(glam::DVec2::ZERO, |p| {
+        glam::DVec2::new(p.spec.length, p.spec.width) / 2.0
+    });
     let ball = balls
         .iter()
         .find(|(.., t)| seen(t))
@@ -169,7 +194,7 @@ pub fn assess_situations(
         at: p.team,
         heading: h.team,
     };
-    for (entity, grabbers, mut situation) in &mut ours {
+    for (entity, controlled, grabbers, mut situation) in &mut ours {
         let Ok((_, pose, heading, tracking, _)) = robots.get(entity) else {
             continue;
         };
@@ -202,6 +227,11 @@ pub fn assess_situations(
             opponents,
             &plan.plan.beliefs,
         );
+        situation.extensions = radios
+            .as_ref()
+            .and_then(|r| r.0.get(&controlled.link))
+            .is_some_and(|r| r.link().extensions());
+        situation.field_half = field_half;
     }
 }
 
@@ -236,7 +266,10 @@ pub fn decision_due(
         let Some(role) = plan.role_of(controlled.link) else {
             continue;
         };
-        let due = now >= clock.next_at;
+        // No robot decides sooner than `replan_limit` after its last decision.
+        let r = &plan.replanning;
+        let rested = clock.last_at.is_none_or(|t| now - t >= r.replan_limit);
+        let due = now >= clock.next_at && rested;
         let started = clock.last_at.is_some() || due;
         let interrupted = started
             && plan.interrupts.iter().any(|i| {
@@ -244,7 +277,24 @@ pub fn decision_due(
                     && clock.last_at.is_none_or(|t| now - t >= i.at_most_every)
                     && situation.check(&i.when)
             });
-        clock.due = due || interrupted;
+        let turning =
+            crate::world::geometry::wrap_angle(situation.me.heading - clock.heading_before);
+        clock.heading_before = situation.me.heading;
+        let (was, facing, _) = clock.still_since;
+        let turned = crate::world::geometry::wrap_angle(situation.me.heading - facing);
+        if situation.me.at.distance(was) > super::replan::STILL_MM
+            || turned.abs() >= 3.0 * super::replan::STILL
+        {
+            clock.still_since = (situation.me.at, situation.me.heading, now);
+        }
+        let still = now - clock.still_since.2;
+        let decided_ago = clock.last_at.map_or(0.0, |t| now - t);
+        clock.departure = (clock.last_at.is_some() && rested && !due && !interrupted)
+            .then(|| {
+                super::replan::departed(&clock.assumed, situation, turning, still, decided_ago, r)
+            })
+            .flatten();
+        clock.due = due || interrupted || clock.departure.is_some();
         any |= clock.due;
     }
     deciding.set_if_neq(Deciding(any));
@@ -326,16 +376,30 @@ pub fn record_decisions(
         &mut DecisionClock,
         &CurrentGoal,
         &ChosenAction,
+        &Situation,
+        &mut Memory,
         &mut Decided,
         &mut LastDecision,
     )>,
 ) {
     let now = time.elapsed_secs_f64();
     let plan = &plan.plan;
-    for (controlled, mut clock, current, chosen, mut decided, mut last) in &mut robots {
+    for (controlled, mut clock, current, chosen, situation, mut memory, mut decided, mut last) in
+        &mut robots
+    {
         if !clock.due {
             continue;
         }
+        clock.assumed = super::replan::assume(
+            situation,
+            memory.target.take(),
+            memory.face.take(),
+            &plan.replanning,
+        );
+        clock.assumed.grabbing = decided
+            .order
+            .as_ref()
+            .is_some_and(|o| o.instructions.contains(&Instruction::GrabberClose));
         let order = decided.order.take().unwrap_or(Order {
             instructions: Vec::new(),
             delay: plan.timing.default_delay,
@@ -363,17 +427,23 @@ pub fn record_decisions(
             delay: order.delay,
         };
         tracing::debug!(
-            "{}: goal {} (rule {}), action {:?}, sends {}, next in {:.2} s",
+            "{}{}: goal {} (rule {}), action {:?}, sends {}, next in {:.2} s",
             controlled.link.name(),
+            clock
+                .departure
+                .map_or(String::new(), |d| format!(" ({})", d.describe())),
             explanation.goal,
             explanation.rule,
             explanation.action,
             explanation.instructions,
             explanation.delay
         );
+        let (instructions, slowed) =
+            super::actions::full_speed_first(&order.instructions, memory.slowed);
+        memory.slowed = slowed;
         clock.next_at = now + order.delay;
         clock.last_at = Some(now);
-        decided.pending = Some(order.instructions.clone());
+        decided.pending = Some(instructions);
         *last = LastDecision {
             at: Some(now),
             explanation: Some(explanation),

@@ -174,6 +174,7 @@ impl Ctx<'_> {
             CondSpec::BallWithin(a) => {
                 Cond::Atom(Atom::BallWithin(with("BallWithin", a, Kind::Length)?))
             }
+            CondSpec::ShotOpen(a) => Cond::Atom(Atom::ShotOpen(with("ShotOpen", a, Kind::Length)?)),
         })
     }
 }

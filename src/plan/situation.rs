@@ -93,8 +93,12 @@ pub struct Situation {
     pub their_goal: GoalFacts,
     /// The defending point.
     pub defend_point: DVec2,
-    /// No other robot is nearer the ball.
+    /// No other robot reaches the ball sooner ([`Beliefs::time_to_reach`]).
     pub nearest_to_ball: bool,
+    /// Whether the robot runs the extension instructions (its link allows them).
+    pub extensions: bool,
+    /// Half the pitch's length and width, mm (zero when unknown).
+    pub field_half: DVec2,
 }
 
 impl Default for Situation {
@@ -114,6 +118,8 @@ impl Default for Situation {
             their_goal: GoalFacts::default(),
             defend_point: DVec2::ZERO,
             nearest_to_ball: false,
+            extensions: false,
+            field_half: DVec2::ZERO,
         }
     }
 }
@@ -137,9 +143,15 @@ impl Situation {
             let aside = d.dot(right_of(me.heading)).abs();
             (0.0..=b.catch_zone_length).contains(&ahead) && aside <= b.catch_zone_width / 2.0
         });
+        // Closed grabbers hold the ball when it is unseen (hidden between
+        // them) or seen where a held ball sits: near, and ahead within the
+        // held zone's width. A ball seen elsewhere after a close is a miss.
         let has_ball = !grabbers_open
             && ball.is_none_or(|ball| {
-                (ball.at - me.at).length() <= b.catch_zone_length + b.has_ball_margin
+                let d = ball.at - me.at;
+                let near = d.length() <= b.catch_zone_length + b.has_ball_margin;
+                let ahead = d.dot(unit(me.heading)) >= 0.0 || b.has_ball_width >= 10_000.0;
+                near && ahead && d.dot(right_of(me.heading)).abs() <= b.has_ball_width / 2.0
             });
         let (at, v) = ball.map_or((their_goal.centre, DVec2::ZERO), |b| (b.at, b.velocity));
         let defend_point = geometry::defend_point(
@@ -151,10 +163,9 @@ impl Situation {
             b.defend_angle_max,
         );
         let nearest_to_ball = ball.is_some_and(|ball| {
-            let mine = (ball.at - me.at).length();
-            mate.iter()
-                .chain(&opponents)
-                .all(|r| (ball.at - r.at).length() >= mine)
+            let time = |r: &RobotFacts| b.time_to_reach(r.at, r.heading, ball.at);
+            let mine = time(&me);
+            mate.iter().chain(&opponents).all(|r| time(r) >= mine)
         });
         Situation {
             state,
@@ -171,7 +182,18 @@ impl Situation {
             their_goal,
             defend_point,
             nearest_to_ball,
+            extensions: false,
+            field_half: DVec2::ZERO,
         }
+    }
+
+    /// How far `p` is inside the pitch's walls, mm (infinite when the pitch
+    /// is unknown; negative outside).
+    pub fn wall_distance(&self, p: DVec2) -> f64 {
+        if self.field_half == DVec2::ZERO {
+            return f64::INFINITY;
+        }
+        (self.field_half.x - p.x.abs()).min(self.field_half.y - p.y.abs())
     }
 
     /// Where the ball is, or their goal when it is not seen.
@@ -212,6 +234,10 @@ impl Situation {
             Atom::BallInOurHalf => ball.is_some_and(|b| b.at.x < 0.0),
             Atom::BallSeen => ball.is_some(),
             Atom::BallWithin(d) => ball.is_some_and(|b| (b.at - me.at).length() <= d),
+            Atom::ShotOpen(d) => {
+                let from = self.ball.map_or(me.at, |b| b.at);
+                super::aim::open_aim(from, self.their_goal, &self.opponents).clearance >= d
+            }
         }
     }
 
@@ -262,6 +288,9 @@ mod tests {
             defend_radius: 500.0,
             defend_angle_min: 20f64.to_radians(),
             defend_angle_max: 160f64.to_radians(),
+            has_ball_width: 100_000.0,
+            reach_speed: 340.0,
+            reach_half_turn: 0.0,
         }
     }
 

@@ -120,6 +120,9 @@ pub enum CondSpec {
     BallSeen,
     /// The ball is within this distance of the robot.
     BallWithin(Arg),
+    /// A shot from the ball at the open part of their goal clears every
+    /// opponent's line by this much.
+    ShotOpen(Arg),
 }
 
 /// An action, as written: a name from the vocabulary, bare (`GrabBall`) or

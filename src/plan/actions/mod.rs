@@ -24,6 +24,7 @@ use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
 
 mod approach_catch_point;
+mod approach_from_goal_side;
 mod brake;
 mod face_ball;
 mod follow_ball;
@@ -32,15 +33,21 @@ mod go_to_defend_point;
 mod go_to_static_ball;
 mod grab_ball;
 mod hold;
+mod intercept_ball;
 mod kick_forward;
+mod motion;
+mod move_to_catch_point;
 mod open_grabbers;
 mod pass_action;
+mod reposition;
 mod rotate_to_defend_point;
 mod shoot;
+mod shoot_open;
 mod turn_to_catch_point;
 mod wiggle;
 
 pub use approach_catch_point::ApproachCatchPoint;
+pub use approach_from_goal_side::ApproachFromGoalSide;
 pub use brake::Brake;
 pub use face_ball::FaceBall;
 pub use follow_ball::FollowBall;
@@ -49,11 +56,15 @@ pub use go_to_defend_point::GoToDefendPoint;
 pub use go_to_static_ball::GoToStaticBall;
 pub use grab_ball::GrabBall;
 pub use hold::Hold;
+pub use intercept_ball::InterceptBall;
 pub use kick_forward::KickForward;
+pub use move_to_catch_point::MoveToCatchPoint;
 pub use open_grabbers::OpenGrabbers;
 pub use pass_action::PassAction;
+pub use reposition::Reposition;
 pub use rotate_to_defend_point::RotateToDefendPoint;
 pub use shoot::Shoot;
+pub use shoot_open::ShootOpen;
 pub use turn_to_catch_point::TurnToCatchPoint;
 pub use wiggle::Wiggle;
 
@@ -154,6 +165,11 @@ built_in!(
     KickForward,
     FollowBallOnGoalLine,
     ApproachCatchPoint,
+    MoveToCatchPoint,
+    ApproachFromGoalSide,
+    InterceptBall,
+    ShootOpen,
+    Reposition,
 );
 
 /// ABI SPIN for a team-frame turn (counter-clockwise positive): clockwise
@@ -237,5 +253,39 @@ pub fn catch_point(
     }
 }
 
+/// The instructions to send after a packet that left the wheels slowed
+/// (`slowed`): an SPD_SET 255 first unless they set a speed themselves;
+/// and whether the wheels are slowed after them.
+pub fn full_speed_first(instructions: &[Instruction], slowed: bool) -> (Vec<Instruction>, bool) {
+    let sets = |i: &Instruction| matches!(i, Instruction::SpdSet(_));
+    let mut out = Vec::with_capacity(instructions.len() + 1);
+    if slowed && !instructions.is_empty() && !instructions.first().is_some_and(sets) {
+        out.push(Instruction::SpdSet(255));
+    }
+    out.extend_from_slice(instructions);
+    let after = match out.iter().rev().find(|i| sets(i)) {
+        Some(Instruction::SpdSet(v)) => *v < 255,
+        _ => slowed,
+    };
+    (out, after)
+}
+
 #[cfg(test)]
 mod testing;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slowed_robot_gets_full_speed_back_first() {
+        let spin = [Instruction::Spin(600)];
+        assert_eq!(full_speed_first(&spin, false), (spin.to_vec(), false));
+        let (out, slowed) = full_speed_first(&spin, true);
+        assert_eq!(out, [Instruction::SpdSet(255), Instruction::Spin(600)]);
+        assert!(!slowed);
+        let slow = [Instruction::SpdSet(80), Instruction::Strait(100)];
+        assert_eq!(full_speed_first(&slow, false), (slow.to_vec(), true));
+        assert_eq!(full_speed_first(&[], true), (vec![], true));
+    }
+}

@@ -20,6 +20,9 @@ pub fn memory() -> Memory {
         catch_point: None,
         threshold: timing().threshold(),
         wiggle_right: true,
+        target: None,
+        face: None,
+        slowed: false,
     }
 }
 

@@ -1,0 +1,250 @@
+//! Motion the newer actions share: a pose-to-pose move in one packet, a slow last stretch onto a catch-point, and a way round the ball.
+//!
+//! The robot only moves sideways, so reaching a pose is a turn, a sideways
+//! move and a turn. [`go_to_pose`] sends that as one MV when the robot runs
+//! the extensions and all three parts are worth it, and as plain SPIN and
+//! STRAIT otherwise (a turn under the firmware's smallest SPIN is left out:
+//! the firmware would raise it to 5 degrees). [`slide_in`] approaches a
+//! catch-point so that the ball enters the catch zone straight and slowly:
+//! facing the ball already, the last `slow` millimetres sideways at a
+//! reduced SPD_SET. [`around_ball`] gives the waypoint that keeps a robot's
+//! path clear of the ball, so moving never pushes it.
+
+use glam::DVec2;
+
+use super::{Instruction, Order, Situation, Timing, spin, strait};
+use crate::plan::geometry::{right_of, unit};
+use crate::plan::replan::distance_to_segment;
+use crate::protocol::abi::AbiPose;
+use crate::world::geometry::wrap_angle;
+
+/// The smallest turn worth sending, radians: the firmware raises any SPIN
+/// below 5 degrees to 5 degrees.
+pub const SMALLEST_TURN: f64 = 0.07;
+
+/// A sideways move shorter than this is left out, mm.
+pub const SMALLEST_MOVE: f64 = 10.0;
+
+/// How near the ball's centre a robot's path may pass, mm: half a robot
+/// across its corner, the ball's radius and a margin.
+pub const BALL_CLEARANCE: f64 = 200.0;
+
+/// The robot's pose as MV writes it: mm, and clockwise arc-minutes.
+pub fn abi_pose(at: DVec2, heading: f64) -> AbiPose {
+    let mm = |v: f64| v.round().clamp(-32768.0, 32767.0) as i16;
+    AbiPose {
+        x: mm(at.x),
+        y: mm(at.y),
+        angle: (-wrap_angle(heading).to_degrees() * 60.0).round() as i16,
+    }
+}
+
+/// Turn, move sideways and turn, from the robot's pose to `to` facing
+/// `face`, with the 2016 delay model's time for it.
+pub fn go_to_pose(s: &Situation, to: DVec2, face: f64, timing: &Timing) -> Order {
+    let d = to - s.me.at;
+    let distance = d.length();
+    // The turn that puts the travel on the right axis, folded into +-90 deg.
+    let mut first = 0.0;
+    if distance >= SMALLEST_MOVE {
+        first = wrap_angle(d.y.atan2(d.x) - (s.me.heading - std::f64::consts::FRAC_PI_2));
+        if first.abs() > std::f64::consts::FRAC_PI_2 {
+            // The robot strafes left instead.
+            first -= std::f64::consts::PI * first.signum();
+        }
+    }
+    let last = wrap_angle(face - (s.me.heading + first));
+    let delay = timing.turn_delay(first) + timing.move_delay(distance) + timing.turn_delay(last);
+    let worth = |t: f64| t.abs() >= SMALLEST_TURN;
+    if s.extensions && worth(first) && worth(last) && distance >= SMALLEST_MOVE {
+        return Order {
+            instructions: vec![Instruction::Mv {
+                from: abi_pose(s.me.at, s.me.heading),
+                to: abi_pose(to, face),
+            }],
+            delay,
+        };
+    }
+    let mut instructions = Vec::new();
+    let mut heading = s.me.heading;
+    if distance >= SMALLEST_MOVE {
+        if worth(first) {
+            instructions.push(spin(first));
+            heading += first;
+        }
+        instructions.push(strait(d.dot(right_of(heading))));
+    }
+    let last = wrap_angle(face - heading);
+    if worth(last) {
+        instructions.push(spin(last));
+    }
+    Order {
+        instructions,
+        delay,
+    }
+}
+
+/// How far from the catch-point sideways a robot that is not on the
+/// point's line goes first, mm: far enough that its turn there clears the
+/// ball.
+pub const STAGING: f64 = 220.0;
+
+/// Onto `point` facing `face` (the ball ahead), the last `slow` mm sideways
+/// at SPD_SET `speed` when the robot runs the extensions; grabbers opened
+/// first when they are believed closed.
+///
+/// The robot turns where it stands, so no turn happens next to the ball.
+/// When the point then lies on its right axis (a tangent catch-point does)
+/// it slides straight onto it; otherwise it goes first to a staging pose
+/// [`STAGING`] mm aside of the point on that line (one MV with the
+/// extensions), then slides in.
+pub fn slide_in(
+    s: &Situation,
+    point: DVec2,
+    face: f64,
+    slow: f64,
+    speed: f64,
+    timing: &Timing,
+) -> Order {
+    let right = right_of(face);
+    let lateral = (point - s.me.at).dot(right);
+    let off_line = (point - s.me.at).dot(unit(face)).abs();
+    let turn = wrap_angle(face - s.me.heading);
+    let slow_part = |lateral: f64| {
+        if s.extensions {
+            slow.min(lateral.abs()) * lateral.signum()
+        } else {
+            0.0
+        }
+    };
+    let (mut order, slow) = if off_line < 30.0 {
+        // The point is on the line: turn here, slide along the right axis.
+        let slow = slow_part(lateral);
+        let rest = lateral - slow;
+        let mut order = Order {
+            instructions: Vec::new(),
+            delay: timing.move_delay(rest),
+        };
+        if turn.abs() >= SMALLEST_TURN {
+            order.instructions.push(spin(turn));
+            order.delay += timing.turn_delay(turn);
+        }
+        if rest.abs() >= SMALLEST_MOVE {
+            order.instructions.push(strait(rest));
+        }
+        (order, slow)
+    } else {
+        let side = if lateral >= 0.0 { 1.0 } else { -1.0 };
+        let slow = slow_part(STAGING * side);
+        let mut order = go_to_pose(s, point - right * STAGING * side, face, timing);
+        let rest = STAGING * side - slow;
+        if rest.abs() >= SMALLEST_MOVE {
+            order.instructions.push(strait(rest));
+        }
+        (order, slow)
+    };
+    if slow.abs() >= SMALLEST_MOVE {
+        let speed = speed.round().clamp(1.0, 255.0) as u8;
+        order.instructions.push(Instruction::SpdSet(speed));
+        order.instructions.push(strait(slow));
+        // The slow stretch at `speed / 255` of about 340 mm/s.
+        order.delay += slow.abs() / (340.0 * f64::from(speed) / 255.0);
+    }
+    if !s.grabbers_open {
+        order.instructions.insert(0, Instruction::GrabberOpen);
+        order.delay += timing.open_time;
+    }
+    order
+}
+
+/// Where to go first on the way from `from` to `to` so the robot's path
+/// stays [`BALL_CLEARANCE`] from `ball`: beside the ball on `from`'s side,
+/// across the line from `from` to `to`; `None` when the straight path is
+/// clear.
+pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2) -> Option<DVec2> {
+    if distance_to_segment(ball, from, to) >= BALL_CLEARANCE {
+        return None;
+    }
+    let along = (to - from).normalize_or_zero();
+    let across = DVec2::new(-along.y, along.x);
+    let side = if (from - ball).dot(across) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    Some(ball + across * side * (BALL_CLEARANCE + 100.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{situation, timing};
+    use super::*;
+
+    #[test]
+    fn a_pose_far_off_is_one_mv_with_the_extensions_and_three_moves_without() {
+        let mut s = situation(DVec2::ZERO, 0.0, None);
+        let to = DVec2::new(300.0, -300.0);
+        let spec = go_to_pose(&s, to, 1.0, &timing());
+        assert_eq!(spec.instructions.len(), 3, "{:?}", spec.instructions);
+        assert!(spec.instructions.iter().all(|i| !i.is_extension()));
+        s.extensions = true;
+        let ext = go_to_pose(&s, to, 1.0, &timing());
+        assert!(matches!(ext.instructions[..], [Instruction::Mv { .. }]));
+        assert_eq!(ext.delay, spec.delay);
+    }
+
+    #[test]
+    fn small_turns_are_left_out() {
+        // Straight down the right axis, facing as now: one STRAIT.
+        let s = situation(DVec2::ZERO, 0.0, None);
+        let o = go_to_pose(&s, DVec2::new(0.0, -400.0), 0.0, &timing());
+        assert_eq!(o.instructions, [Instruction::Strait(400)]);
+    }
+
+    #[test]
+    fn the_last_stretch_is_slow_and_grabbers_open_first() {
+        let mut s = situation(DVec2::ZERO, 0.0, None);
+        s.extensions = true;
+        s.grabbers_open = false;
+        // Facing +x, the point 300 mm to the right on the same line.
+        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        assert_eq!(
+            o.instructions,
+            [
+                Instruction::GrabberOpen,
+                Instruction::Strait(200),
+                Instruction::SpdSet(85),
+                Instruction::Strait(100)
+            ]
+        );
+        // Without the extensions: the whole way at one speed.
+        s.extensions = false;
+        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        assert_eq!(
+            o.instructions,
+            [Instruction::GrabberOpen, Instruction::Strait(300)]
+        );
+        // Off the line: a staging pose 220 mm aside first, then the slide.
+        s.extensions = true;
+        s.grabbers_open = true;
+        let o = slide_in(&s, DVec2::new(400.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        assert_eq!(
+            o.instructions[1..],
+            [
+                Instruction::Strait(120),
+                Instruction::SpdSet(85),
+                Instruction::Strait(100)
+            ]
+        );
+    }
+
+    #[test]
+    fn a_path_through_the_ball_goes_round_it_on_the_robots_side() {
+        let ball = DVec2::new(0.0, 0.0);
+        let from = DVec2::new(-500.0, 50.0);
+        let to = DVec2::new(500.0, 0.0);
+        let w = around_ball(from, to, ball).expect("a waypoint");
+        assert!(w.y > 250.0, "{w}");
+        assert!(around_ball(DVec2::new(-500.0, 400.0), DVec2::new(500.0, 400.0), ball).is_none());
+    }
+}

@@ -1,0 +1,105 @@
+//! Where to shoot: the point of a goal mouth farthest from every robot's line, as a pure function.
+//!
+//! The 2016 planner aimed at the centre of their goal, which is where a
+//! goalkeeper stands. [`open_aim`] samples the mouth (inside its posts by
+//! the ball's radius and a margin) and scores each point by its clearance:
+//! the least distance of any opponent's centre from the shot's line, less a
+//! robot's half width. The best clearance wins; of equal ones, the point
+//! nearer the centre. A negative clearance means every line runs into a
+//! robot: the shot is blocked, and the plan passes or repositions instead.
+
+use glam::DVec2;
+
+use super::replan::distance_to_segment;
+use super::situation::{GoalFacts, RobotFacts};
+
+/// How many points of the mouth are tried.
+pub const SAMPLES: usize = 13;
+
+/// Half a robot's width, mm: what a line must clear of a robot's centre.
+pub const ROBOT_HALF_WIDTH: f64 = 110.0;
+
+/// How far inside each post the shot aims at most, mm.
+pub const POST_MARGIN: f64 = 80.0;
+
+/// An aim point and its clearance, mm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aim {
+    /// Where on the goal line to shoot.
+    pub point: DVec2,
+    /// The least distance of an opponent from the line, less a robot's half
+    /// width; negative when blocked.
+    pub clearance: f64,
+}
+
+/// The open part of `goal` for a shot from `from`, away from `robots`.
+pub fn open_aim(from: DVec2, goal: GoalFacts, robots: &[RobotFacts]) -> Aim {
+    let half = (goal.mouth / 2.0 - POST_MARGIN).max(0.0);
+    let clearance = |p: DVec2| {
+        robots
+            .iter()
+            .map(|r| distance_to_segment(r.at, from, p) - ROBOT_HALF_WIDTH)
+            .fold(f64::INFINITY, f64::min)
+    };
+    (0..SAMPLES)
+        .map(|i| {
+            let t = i as f64 / (SAMPLES - 1) as f64 * 2.0 - 1.0;
+            let point = goal.centre + DVec2::new(0.0, t * half);
+            Aim {
+                point,
+                clearance: clearance(point).min(10_000.0),
+            }
+        })
+        .max_by(|a, b| {
+            a.clearance.total_cmp(&b.clearance).then(
+                // Nearer the centre wins a tie.
+                (b.point.y - goal.centre.y)
+                    .abs()
+                    .total_cmp(&(a.point.y - goal.centre.y).abs()),
+            )
+        })
+        .unwrap_or(Aim {
+            point: goal.centre,
+            clearance: f64::INFINITY,
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn goal() -> GoalFacts {
+        GoalFacts {
+            centre: DVec2::new(1455.0, 0.0),
+            mouth: 650.0,
+        }
+    }
+
+    fn robot(x: f64, y: f64) -> RobotFacts {
+        RobotFacts {
+            at: DVec2::new(x, y),
+            heading: 0.0,
+        }
+    }
+
+    #[test]
+    fn an_empty_goal_is_aimed_at_its_centre() {
+        let a = open_aim(DVec2::ZERO, goal(), &[]);
+        assert_eq!(a.point, goal().centre);
+        assert!(a.clearance > 1000.0);
+    }
+
+    #[test]
+    fn a_keeper_on_one_side_opens_the_other() {
+        // A keeper just above the centre on the line: aim low.
+        let a = open_aim(DVec2::ZERO, goal(), &[robot(1400.0, 60.0)]);
+        assert!(a.point.y < -150.0, "{a:?}");
+        assert!(a.clearance > 0.0, "{a:?}");
+    }
+
+    #[test]
+    fn a_robot_in_front_of_the_shooter_blocks_every_line() {
+        let a = open_aim(DVec2::ZERO, goal(), &[robot(200.0, 0.0)]);
+        assert!(a.clearance < 0.0, "{a:?}");
+    }
+}
