@@ -7,6 +7,7 @@
 
 mod calibrate;
 mod explain;
+mod matches;
 mod packet;
 mod plans;
 mod radio;

@@ -388,3 +388,52 @@ fn docs_cli_names_every_subcommand_and_long_flag() {
     }
     walk(&tractor_crab::cli::Cli::command(), "crab", &doc);
 }
+
+#[test]
+fn a_sweep_is_the_same_table_with_one_job_or_two() {
+    let sweep = |jobs: &str| {
+        let o = crab(&[
+            "sim",
+            "--plan",
+            "plans/game.ron",
+            "--matches",
+            "2",
+            "--minutes",
+            "0.3",
+            "--sweep",
+            "close_time=S(1.0)..S(1.3):2",
+            "--jobs",
+            jobs,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        // The table, without the header line that names the jobs.
+        stdout(&o)
+            .lines()
+            .skip_while(|l| !l.starts_with("values"))
+            .map(String::from)
+            .collect::<Vec<_>>()
+    };
+    let one = sweep("1");
+    assert_eq!(one.len(), 3, "{one:?}");
+    assert!(
+        one.iter().any(|l| l.starts_with("close_time=S(1.3)")),
+        "{one:?}"
+    );
+    assert_eq!(one, sweep("2"));
+}
+
+#[test]
+fn a_bad_sweep_exits_2_before_any_match() {
+    for (arg, why) in [
+        ("close_tme=S(1)..S(2):2", "did you mean close_time"),
+        ("close_time=Mm(1)..Mm(2):2", "Time"),
+        ("close_time=S(2)..S(1):2", "low first"),
+        ("close_time=S(1)..S(2):0", "1 to 1000"),
+        ("close_time=S(1)..S(2):1001", "1 to 1000"),
+    ] {
+        let o = crab(&["sim", "--plan", "plans/game.ron", "--sweep", arg]);
+        assert_eq!(o.status.code(), Some(2), "{arg}: {}", stderr(&o));
+        assert!(stderr(&o).contains(why), "{arg}: {}", stderr(&o));
+        assert!(!stdout(&o).contains("values"), "{arg}: played");
+    }
+}

@@ -16,7 +16,13 @@ use tractor_crab::world::{
     Controlled, Heading, Pitch, PlateColor, Pose, Side, TeamColor, WorldParams,
 };
 
+/// The 2016 behaviour these scenes check: `seed.ron`.
 fn game() -> Plan {
+    plan::load(Path::new("plans/seed.ron")).unwrap().0
+}
+
+/// Today's game, for what it does better.
+fn play() -> Plan {
     plan::load(Path::new("plans/game.ron")).unwrap().0
 }
 
@@ -116,8 +122,12 @@ fn link(role: Role) -> Address {
 }
 
 fn app_for(role: Role, f: &Facts) -> bevy_app::App {
+    app_with(&game(), role, f)
+}
+
+fn app_with(plan: &Plan, role: Role, f: &Facts) -> bevy_app::App {
     scene_app(
-        &game(),
+        plan,
         &scene(role, f),
         &Pitch::built_in(0).unwrap(),
         &WorldParams::default(),
@@ -133,7 +143,11 @@ fn decision_of(app: &mut bevy_app::App, role: Role) -> LastDecision {
 }
 
 fn choice(role: Role, f: &Facts) -> (String, Option<String>, Vec<Instruction>) {
-    let d = decision_of(&mut app_for(role, f), role);
+    choice_with(&game(), role, f)
+}
+
+fn choice_with(plan: &Plan, role: Role, f: &Facts) -> (String, Option<String>, Vec<Instruction>) {
+    let d = decision_of(&mut app_with(plan, role, f), role);
     let e = d.explanation.expect("explained");
     (
         e.goal.to_string(),
@@ -480,4 +494,66 @@ fn turning_to_a_catch_point_then_moving_onto_it() {
         panic!("{:?}", d3.instructions)
     };
     assert!((s.abs() - 989).abs() <= 2, "{s}");
+}
+
+#[test]
+fn with_a_robot_in_the_shot_line_the_attacker_does_not_shoot_into_it() {
+    // Our attacker holds the ball facing their goal; an opponent stands
+    // straight ahead of it, a keeper on the line.
+    let blocked = Facts {
+        grabbers_open: false,
+        ..facts(
+            robot(600.0, 0.0, 0.0),
+            Some((740.0, 0.0, 0.0, 0.0)),
+            vec![robot(950.0, 0.0, 180.0), robot(1400.0, 0.0, 180.0)],
+        )
+    };
+    let (goal, action, sent) = choice_with(&play(), Role::Attacker, &blocked);
+    assert_eq!(goal, "Attack");
+    assert_eq!(action.as_deref(), Some("Reposition"), "{sent:?}");
+    assert!(
+        !sent.iter().any(|i| matches!(i, Instruction::Kick(_))),
+        "{sent:?}"
+    );
+    // The same with only the keeper, off centre: it shoots, away from it.
+    let open = Facts {
+        grabbers_open: false,
+        ..facts(
+            robot(600.0, 0.0, 0.0),
+            Some((740.0, 0.0, 0.0, 0.0)),
+            vec![robot(1400.0, 120.0, 180.0)],
+        )
+    };
+    let (_, action, sent) = choice_with(&play(), Role::Attacker, &open);
+    assert_eq!(action.as_deref(), Some("ShootOpen"));
+    assert!(
+        matches!(sent.last(), Some(Instruction::Kick(_))),
+        "{sent:?}"
+    );
+    // The 2016 plan shoots at the centre regardless.
+    let (_, action, _) = choice(Role::Attacker, &blocked);
+    assert_eq!(action.as_deref(), Some("Shoot"));
+}
+
+#[test]
+fn a_missed_grab_beside_the_robot_reads_as_a_miss_in_the_game_not_a_held_ball() {
+    // Closed grabbers, the ball seen 150 mm to the robot's side: the 2016
+    // belief (distance only) holds it; game.ron's has_ball_width does not,
+    // and the defender goes for the ball again, opening first.
+    let beside = Facts {
+        grabbers_open: false,
+        ..facts(
+            robot(-500.0, 0.0, 0.0),
+            Some((-480.0, -150.0, 0.0, 0.0)),
+            vec![],
+        )
+    };
+    assert_eq!(goal_and_action(Role::Defender, &beside).0, "Pass");
+    let (goal, _, sent) = choice_with(&play(), Role::Defender, &beside);
+    assert_ne!(goal, "Clear", "{sent:?}");
+    assert_eq!(
+        sent.first(),
+        Some(&Instruction::GrabberOpen),
+        "{goal}: {sent:?}"
+    );
 }

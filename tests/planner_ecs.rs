@@ -34,7 +34,7 @@ fn record(
 }
 
 fn match_app(plan_path: Option<std::path::PathBuf>) -> bevy_app::App {
-    let plan = plan::load(plan_path.as_deref().unwrap_or(Path::new("plans/game.ron")))
+    let plan = plan::load(plan_path.as_deref().unwrap_or(Path::new("plans/seed.ron")))
         .unwrap()
         .0;
     playing(plan, plan_path)
@@ -201,7 +201,7 @@ fn a_changed_plan_is_swapped_in_and_a_broken_one_keeps_the_old() {
     let dir = std::env::temp_dir().join(format!("crab-reload-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("plan.ron");
-    let original = std::fs::read_to_string("plans/defend_drill.ron").unwrap();
+    let original = std::fs::read_to_string("plans/seed.ron").unwrap();
     std::fs::write(&path, &original).unwrap();
     let common = std::fs::read_to_string("plans/common.ron").unwrap();
     std::fs::write(dir.join("common.ron"), &common).unwrap();
@@ -273,7 +273,7 @@ fn crab_explain_prints_each_robots_decision() {
         .args([
             "explain",
             "--plan",
-            "game",
+            "seed",
             "--scene",
             "tests/scenes/defend_shot.ron",
         ])
@@ -282,7 +282,7 @@ fn crab_explain_prints_each_robots_decision() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.starts_with("defender: goal Defend (rule 9, plans/game.ron line 17)"),
+        out.starts_with("defender: goal Defend (rule 9, plans/seed.ron line 21)"),
         "{out}"
     );
     assert!(
@@ -295,7 +295,7 @@ fn crab_explain_prints_each_robots_decision() {
         .args([
             "explain",
             "--plan",
-            "game",
+            "seed",
             "--scene",
             "tests/scenes/pass.ron",
             "--json",

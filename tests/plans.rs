@@ -29,10 +29,17 @@ fn every_shipped_plan_compiles_without_warnings() {
         assert!(warnings.is_empty(), "{}: {warnings:?}", path.display());
         // A base that others extend has no roles of its own; a plan has both.
         if !compiled.roles.is_empty() {
-            for role in ["defender", "attacker"] {
+            // Each robot plays a role with rules (by any name: an opponent
+            // may give both robots one role).
+            for robot in [
+                tractor_crab::protocol::Address::Defender,
+                tractor_crab::protocol::Address::Attacker,
+            ] {
                 assert!(
-                    compiled.role(role).is_some_and(|r| !r.rules.is_empty()),
-                    "{}: {role}",
+                    compiled
+                        .role_of(robot)
+                        .is_some_and(|r| !compiled.roles[r].rules.is_empty()),
+                    "{}: robot {robot}",
                     path.display()
                 );
             }
@@ -51,8 +58,8 @@ fn every_shipped_plan_compiles_without_warnings() {
 }
 
 #[test]
-fn the_game_plan_follows_figure_3() {
-    let (p, _) = plan::load(Path::new("plans/game.ron")).unwrap();
+fn the_seed_plan_follows_figure_3() {
+    let (p, _) = plan::load(Path::new("plans/seed.ron")).unwrap();
     let goals: Vec<&str> = p
         .role("defender")
         .unwrap()
@@ -79,7 +86,7 @@ fn the_game_plan_follows_figure_3() {
     assert_eq!(p.beliefs.defend_radius, 500.0);
     assert_eq!(p.timing.close_time, 1.3);
     let files: Vec<&str> = p.file_names.iter().map(|f| f.as_ref()).collect();
-    assert_eq!(files, ["plans/common.ron", "plans/game.ron"]);
+    assert_eq!(files, ["plans/common.ron", "plans/seed.ron"]);
     assert_eq!(p.interrupts.len(), 1);
     assert_eq!(p.interrupts[0].at_most_every, 2.0);
 }
@@ -258,7 +265,7 @@ fn crab_check_prints_summaries_or_errors() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("plans/game.ron (with plans/common.ron): ok: 40 params; defender 9 rules, attacker 8 rules; 10 goals; 1 interrupts"),
+        out.contains("plans/game.ron (with plans/common.ron): ok: 56 params; defender 10 rules, attacker 8 rules; 11 goals; 1 interrupts"),
         "{out}"
     );
     assert_eq!(out.lines().count(), 3);

@@ -6,25 +6,17 @@ use std::process::Command;
 
 use glam::DVec2;
 use tractor_crab::sim::game::{Match, MatchConfig, MatchStats};
-use tractor_crab::sim::params::SimParams;
 use tractor_crab::sim::referee::Call;
-use tractor_crab::world::{GameState, Pitch, Side, Sides, Team, TeamColor, WorldParams};
+use tractor_crab::world::{GameState, Side, Sides, Team, TeamColor};
 
 fn plan(p: &str) -> tractor_crab::plan::Plan {
     tractor_crab::plan::load(Path::new(p)).unwrap().0
 }
 
+mod common;
+
 fn config(seed: u64, ours: &str) -> MatchConfig {
-    MatchConfig {
-        seed,
-        ..MatchConfig::new(
-            Pitch::built_in(0).unwrap(),
-            WorldParams::default(),
-            SimParams::default(),
-            plan(ours),
-            plan("plans/opponents/basic.ron"),
-        )
-    }
+    common::sim_config(seed, plan(ours))
 }
 
 fn run(m: &mut Match, seconds: f64) -> Vec<Call> {
@@ -407,8 +399,8 @@ fn a_simulated_match_takes_in_an_edited_plan() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("plan.ron");
     std::fs::copy("plans/common.ron", dir.join("common.ron")).unwrap();
-    std::fs::copy("plans/defend_drill.ron", &path).unwrap();
-    let mut c = config(1, "plans/defend_drill.ron");
+    std::fs::copy("plans/seed.ron", &path).unwrap();
+    let mut c = config(1, "plans/seed.ron");
     c.ours = plan(path.to_str().unwrap());
     c.ours_path = Some(path.clone());
     let mut m = Match::new(c).unwrap();

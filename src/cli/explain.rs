@@ -273,7 +273,7 @@ mod tests {
                 .contains("bad checksum")
         );
         assert!(
-            explain(&args(None, Some("05")), &p)
+            explain(&args(None, Some("0b")), &p)
                 .unwrap_err()
                 .contains("unknown opcode")
         );

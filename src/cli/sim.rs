@@ -4,13 +4,12 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
+use super::matches::{play_all, write_json};
 use super::{Cli, PitchRef, PlanRef, load_pitch, load_plan, load_world};
 use crate::sim::camera::CameraMode;
 use crate::sim::game::{Match, MatchConfig, MatchStats};
@@ -262,17 +261,6 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// One headless match's figures.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct MatchResult {
-    /// Its seed.
-    pub seed: u64,
-    /// Our colour in it.
-    pub ours: TeamColor,
-    /// Its figures.
-    pub stats: MatchStats,
-}
-
 /// `crab sim`: matches or a drill.
 pub fn run(args: &SimArgs) -> Result<ExitCode> {
     let ours = args.plan.find()?;
@@ -296,7 +284,14 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     }
     let jobs = jobs(args);
     if !args.sweep.is_empty() {
-        return super::sweep::run(args, &ours, &theirs, base, jobs);
+        let sweep = super::sweep::SweepRun {
+            sweeps: &args.sweep,
+            matches: args.matches,
+            seed: args.seed,
+            jobs,
+            summary_json: args.summary_json.as_ref(),
+        };
+        return super::sweep::run(&sweep, &ours, &theirs, base);
     }
     println!(
         "{} matches of {} against {} ({} s halves), seeds {}..{}, {jobs} at a time",
@@ -326,72 +321,6 @@ pub fn jobs(args: &SimArgs) -> usize {
     args.jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, args.matches.max(1) as usize)
-}
-
-/// Play `matches` matches of `base` with seeds from `seed`, `jobs` at a
-/// time; the results in seed order, so the same whatever `jobs` is.
-pub fn play_all(
-    base: &MatchConfig,
-    seed: u64,
-    matches: u32,
-    jobs: usize,
-    progress: bool,
-) -> Result<Vec<MatchResult>> {
-    let bar = if progress {
-        indicatif::ProgressBar::new(u64::from(matches))
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} matches, {elapsed} ({eta} left)",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<MatchResult, String>>>> =
-        Mutex::new(vec![None; matches as usize]);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= matches as usize {
-                        break;
-                    }
-                    let mut config = base.clone();
-                    config.seed = seed + i as u64;
-                    let result = play(config).map_err(|e| e.to_string());
-                    if let Ok(mut r) = results.lock() {
-                        r[i] = Some(result);
-                    }
-                    bar.inc(1);
-                }
-            });
-        }
-    });
-    bar.finish_and_clear();
-    results
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a match thread panicked"))?
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("not played".into())))
-        .collect::<Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("a match failed: {e}"))
-}
-
-/// Play one match to the end.
-pub fn play(config: MatchConfig) -> Result<MatchResult, crate::vision::VisionError> {
-    let (seed, ours) = (config.seed, config.our_color);
-    let mut m = Match::new(config)?;
-    while !m.over() {
-        m.tick();
-    }
-    Ok(MatchResult {
-        seed,
-        ours,
-        stats: m.stats,
-    })
 }
 
 /// The table of `crab sim`: our side of every match.
@@ -427,13 +356,4 @@ fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<Ex
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-pub(super) fn write_json(path: Option<&PathBuf>, value: &impl serde::Serialize) -> Result<()> {
-    if let Some(path) = path {
-        std::fs::write(path, serde_json::to_string_pretty(value)?)
-            .with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
-    }
-    Ok(())
 }

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 
-use super::sim::{SimArgs, play_all};
+use super::matches::{play_all, write_json};
 use crate::plan::resolve::kind_of;
 use crate::plan::spec::Quantity;
 use crate::sim::game::{MatchConfig, MatchStats};
@@ -236,31 +236,40 @@ pub fn render(rows: &[Row]) -> String {
     out
 }
 
+/// What a sweep plays: the `--sweep`s and the matches for each value.
+pub struct SweepRun<'a> {
+    /// The params and their values.
+    pub sweeps: &'a [Sweep],
+    /// Matches for each value.
+    pub matches: u32,
+    /// The first match's seed.
+    pub seed: u64,
+    /// Matches at once.
+    pub jobs: usize,
+    /// Where to write the ranked rows as JSON.
+    pub summary_json: Option<&'a std::path::PathBuf>,
+}
+
 /// Run the sweep: check every param first (exit 2 before any match), then
 /// play each combination's matches.
-pub fn run(
-    args: &SimArgs,
-    ours: &Path,
-    theirs: &Path,
-    base: MatchConfig,
-    jobs: usize,
-) -> Result<ExitCode> {
-    if args.sweep.len() > 2 {
+pub fn run(args: &SweepRun<'_>, ours: &Path, theirs: &Path, base: MatchConfig) -> Result<ExitCode> {
+    let jobs = args.jobs;
+    if args.sweeps.len() > 2 {
         bail!("--sweep at most twice (a grid of two params)");
     }
-    if args.sweep.len() == 2 && args.sweep[0].param == args.sweep[1].param {
+    if args.sweeps.len() == 2 && args.sweeps[0].param == args.sweeps[1].param {
         bail!(
             "--sweep {} twice: sweep two different params",
-            args.sweep[0].param
+            args.sweeps[0].param
         );
     }
-    for s in &args.sweep {
+    for s in args.sweeps {
         s.check(&base.ours).map_err(anyhow::Error::msg)?;
     }
-    let combos = grid(&args.sweep);
+    let combos = grid(args.sweeps);
     println!(
         "sweep of {}: {} values x {} matches of {} against {}, seeds {}..{}, {jobs} at a time",
-        args.sweep
+        args.sweeps
             .iter()
             .map(|s| s.param.as_str())
             .collect::<Vec<_>>()
@@ -293,7 +302,7 @@ pub fn run(
     }
     let rows = rank(rows);
     print!("{}", render(&rows));
-    super::sim::write_json(args.summary_json.as_ref(), &rows)?;
+    write_json(args.summary_json, &rows)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -10,8 +10,7 @@
 
 use glam::DVec2;
 
-use super::replan::distance_to_segment;
-use super::situation::{GoalFacts, RobotFacts};
+use super::geometry::distance_to_segment;
 
 /// How many points of the mouth are tried.
 pub const SAMPLES: usize = 13;
@@ -32,19 +31,20 @@ pub struct Aim {
     pub clearance: f64,
 }
 
-/// The open part of `goal` for a shot from `from`, away from `robots`.
-pub fn open_aim(from: DVec2, goal: GoalFacts, robots: &[RobotFacts]) -> Aim {
-    let half = (goal.mouth / 2.0 - POST_MARGIN).max(0.0);
+/// The open part of the goal mouth `mouth` wide at `centre` for a shot from
+/// `from`, away from the robots at `robots`.
+pub fn open_aim(from: DVec2, centre: DVec2, mouth: f64, robots: &[DVec2]) -> Aim {
+    let half = (mouth / 2.0 - POST_MARGIN).max(0.0);
     let clearance = |p: DVec2| {
         robots
             .iter()
-            .map(|r| distance_to_segment(r.at, from, p) - ROBOT_HALF_WIDTH)
+            .map(|&r| distance_to_segment(r, from, p) - ROBOT_HALF_WIDTH)
             .fold(f64::INFINITY, f64::min)
     };
     (0..SAMPLES)
         .map(|i| {
             let t = i as f64 / (SAMPLES - 1) as f64 * 2.0 - 1.0;
-            let point = goal.centre + DVec2::new(0.0, t * half);
+            let point = centre + DVec2::new(0.0, t * half);
             Aim {
                 point,
                 clearance: clearance(point).min(10_000.0),
@@ -53,13 +53,13 @@ pub fn open_aim(from: DVec2, goal: GoalFacts, robots: &[RobotFacts]) -> Aim {
         .max_by(|a, b| {
             a.clearance.total_cmp(&b.clearance).then(
                 // Nearer the centre wins a tie.
-                (b.point.y - goal.centre.y)
+                (b.point.y - centre.y)
                     .abs()
-                    .total_cmp(&(a.point.y - goal.centre.y).abs()),
+                    .total_cmp(&(a.point.y - centre.y).abs()),
             )
         })
         .unwrap_or(Aim {
-            point: goal.centre,
+            point: centre,
             clearance: f64::INFINITY,
         })
 }
@@ -68,38 +68,30 @@ pub fn open_aim(from: DVec2, goal: GoalFacts, robots: &[RobotFacts]) -> Aim {
 mod tests {
     use super::*;
 
-    fn goal() -> GoalFacts {
-        GoalFacts {
-            centre: DVec2::new(1455.0, 0.0),
-            mouth: 650.0,
-        }
-    }
+    const GOAL: DVec2 = DVec2::new(1455.0, 0.0);
 
-    fn robot(x: f64, y: f64) -> RobotFacts {
-        RobotFacts {
-            at: DVec2::new(x, y),
-            heading: 0.0,
-        }
+    fn aim(robots: &[DVec2]) -> Aim {
+        open_aim(DVec2::ZERO, GOAL, 650.0, robots)
     }
 
     #[test]
     fn an_empty_goal_is_aimed_at_its_centre() {
-        let a = open_aim(DVec2::ZERO, goal(), &[]);
-        assert_eq!(a.point, goal().centre);
+        let a = aim(&[]);
+        assert_eq!(a.point, GOAL);
         assert!(a.clearance > 1000.0);
     }
 
     #[test]
     fn a_keeper_on_one_side_opens_the_other() {
         // A keeper just above the centre on the line: aim low.
-        let a = open_aim(DVec2::ZERO, goal(), &[robot(1400.0, 60.0)]);
+        let a = aim(&[DVec2::new(1400.0, 60.0)]);
         assert!(a.point.y < -150.0, "{a:?}");
         assert!(a.clearance > 0.0, "{a:?}");
     }
 
     #[test]
     fn a_robot_in_front_of_the_shooter_blocks_every_line() {
-        let a = open_aim(DVec2::ZERO, goal(), &[robot(200.0, 0.0)]);
+        let a = aim(&[DVec2::new(200.0, 0.0)]);
         assert!(a.clearance < 0.0, "{a:?}");
     }
 }

@@ -125,7 +125,9 @@ pub fn decide_now(app: &mut App) -> Vec<(Address, LastDecision)> {
     let world = app.world_mut();
     let mut clocks = world.query::<&mut DecisionClock>();
     for mut clock in clocks.iter_mut(world) {
+        // Due now, and not held back by `replan_limit` since the last one.
         clock.next_at = f64::NEG_INFINITY;
+        clock.last_at = None;
     }
     app.update();
     let world = app.world_mut();

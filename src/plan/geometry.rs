@@ -66,6 +66,18 @@ pub fn choose_catch(robot: DVec2, heading: f64, ball: DVec2, distance: f64) -> O
         .min_by(|a, b| a.turn.abs().total_cmp(&b.turn.abs()))
 }
 
+/// The distance from `p` to the segment from `a` to `b`.
+pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + ab * t)
+}
+
 /// After an overshoot: the sideways move back towards the same point.
 pub fn strait_towards(robot: DVec2, heading: f64, point: DVec2) -> f64 {
     (point - robot).dot(right_of(heading))

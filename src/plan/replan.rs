@@ -27,6 +27,7 @@
 
 use glam::DVec2;
 
+pub use super::geometry::distance_to_segment;
 use super::params::Replanning;
 use super::situation::Situation;
 
@@ -77,18 +78,6 @@ impl Departure {
             Departure::Stopped => "the robot stopped",
         }
     }
-}
-
-/// The distance from `p` to the segment from `a` to `b`.
-pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + ab * t)
 }
 
 /// Whether another robot stands within `clearance` of the path from `from`

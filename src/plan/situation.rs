@@ -196,6 +196,23 @@ impl Situation {
         (self.field_half.x - p.x.abs()).min(self.field_half.y - p.y.abs())
     }
 
+    /// The best shot at their goal from the ball (from the robot when the
+    /// ball is hidden), clear of the opponents and the teammate.
+    pub fn open_shot(&self) -> super::aim::Aim {
+        self.open_shot_from(self.ball.map_or(self.me.at, |b| b.at))
+    }
+
+    /// The best shot at their goal from `from`.
+    pub fn open_shot_from(&self, from: DVec2) -> super::aim::Aim {
+        let robots: Vec<DVec2> = self
+            .opponents
+            .iter()
+            .chain(&self.mate)
+            .map(|r| r.at)
+            .collect();
+        super::aim::open_aim(from, self.their_goal.centre, self.their_goal.mouth, &robots)
+    }
+
     /// Where the ball is, or their goal when it is not seen.
     pub fn ball_or_their_goal(&self) -> DVec2 {
         self.ball.map_or(self.their_goal.centre, |b| b.at)
@@ -234,10 +251,7 @@ impl Situation {
             Atom::BallInOurHalf => ball.is_some_and(|b| b.at.x < 0.0),
             Atom::BallSeen => ball.is_some(),
             Atom::BallWithin(d) => ball.is_some_and(|b| (b.at - me.at).length() <= d),
-            Atom::ShotOpen(d) => {
-                let from = self.ball.map_or(me.at, |b| b.at);
-                super::aim::open_aim(from, self.their_goal, &self.opponents).clearance >= d
-            }
+            Atom::ShotOpen(d) => self.open_shot().clearance >= d,
         }
     }
 

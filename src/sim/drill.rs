@@ -93,7 +93,7 @@ pub fn drill_plan(
 }
 
 /// A match with only our defender, in normal play, settled on its spot.
-fn drill_match(mut config: MatchConfig) -> Result<Match, VisionError> {
+pub fn drill_match(mut config: MatchConfig) -> Result<Match, VisionError> {
     let ours = config.our_color;
     config.playing = [false; 4];
     config.refereed = false;

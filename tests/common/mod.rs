@@ -83,3 +83,23 @@ pub fn planned_app(
     );
     app
 }
+
+/// A refereed match of `ours` against `plans/opponents/basic.ron` on pitch
+/// 0 with the default figures, seed `seed`.
+pub fn sim_config(
+    seed: u64,
+    ours: tractor_crab::plan::Plan,
+) -> tractor_crab::sim::game::MatchConfig {
+    tractor_crab::sim::game::MatchConfig {
+        seed,
+        ..tractor_crab::sim::game::MatchConfig::new(
+            tractor_crab::world::Pitch::built_in(0).unwrap(),
+            tractor_crab::world::WorldParams::default(),
+            tractor_crab::sim::params::SimParams::default(),
+            ours,
+            tractor_crab::plan::load(std::path::Path::new("plans/opponents/basic.ron"))
+                .unwrap()
+                .0,
+        )
+    }
+}

@@ -39,6 +39,16 @@ const CLEAR_AHEAD: f64 = 160.0;
 /// corners are 155 mm out), mm.
 const WALL_CLEAR: f64 = 175.0;
 
+/// `order` with GRABBER_OPEN first when the grabbers are believed closed
+/// (a missed grab): the retry starts at once.
+fn opening_first(s: &Situation, mut order: Order, timing: &Timing) -> Order {
+    if !s.grabbers_open {
+        order.instructions.insert(0, Instruction::GrabberOpen);
+        order.delay += timing.open_time;
+    }
+    order
+}
+
 /// A sideways slide of `lateral` mm, shortened so the robot stops
 /// [`WALL_CLEAR`] from the walls.
 fn keep_off_walls(s: &Situation, lateral: f64) -> f64 {
@@ -112,7 +122,8 @@ impl Action for MoveToCatchPoint {
         }
         // The tangent catch-point from where the robot is now.
         let Some(plan) = choose_catch(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE]) else {
-            return super::moving(-args[CATCH_DISTANCE], timing);
+            // Inside the catch circle: step aside first.
+            return opening_first(s, super::moving(-args[CATCH_DISTANCE], timing), timing);
         };
         let face = plan.heading;
         let turn = wrap_angle(face - s.me.heading);
@@ -130,7 +141,7 @@ impl Action for MoveToCatchPoint {
                 let mm =
                     along.signum() * (WALL_CLEAR - s.wall_distance(s.me.at) + 60.0) / along.abs();
                 memory.target = Some(s.me.at + right * mm);
-                return super::moving(mm, timing);
+                return opening_first(s, super::moving(mm, timing), timing);
             }
         }
         // Facing about right already, far to the side and clear of the
@@ -139,12 +150,7 @@ impl Action for MoveToCatchPoint {
             let part = keep_off_walls(s, lateral - lateral.signum() * PART_SLIDE);
             let point = s.me.at + right_of(s.me.heading) * part;
             memory.target = Some(point);
-            let mut order = super::moving(part, timing);
-            if !s.grabbers_open {
-                order.instructions.insert(0, Instruction::GrabberOpen);
-                order.delay += timing.open_time;
-            }
-            return order;
+            return opening_first(s, super::moving(part, timing), timing);
         }
         if turn.abs() < SMALLEST_TURN {
             // On the tangent already but not in the band (the firmware
@@ -156,18 +162,14 @@ impl Action for MoveToCatchPoint {
                 -lateral.signum() * args[CATCH_DISTANCE]
             };
             memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-            return super::moving(mm, timing);
+            return opening_first(s, super::moving(mm, timing), timing);
         }
         memory.face = Some(face);
-        let mut order = Order {
+        let order = Order {
             instructions: vec![spin(turn)],
             delay: timing.turn_delay(turn),
         };
-        if !s.grabbers_open {
-            order.instructions.insert(0, Instruction::GrabberOpen);
-            order.delay += timing.open_time;
-        }
-        order
+        opening_first(s, order, timing)
     }
 }
 

@@ -3,7 +3,6 @@
 use glam::DVec2;
 
 use super::{Action, Args, Memory, Order, Situation, Timing, strait};
-use crate::plan::aim::open_aim;
 use crate::plan::geometry::right_of;
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 
@@ -32,14 +31,13 @@ impl Action for Reposition {
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
         let right = right_of(s.me.heading);
         let step = args[STEP];
-        let robots: Vec<_> = s.opponents.iter().chain(&s.mate).copied().collect();
         let score = |at: DVec2| {
             let wall = if at.y.abs() > NEAR_WALL {
                 -(at.y.abs() - NEAR_WALL)
             } else {
                 0.0
             };
-            open_aim(at, s.their_goal, &robots).clearance + wall
+            s.open_shot_from(at).clearance + wall
         };
         let to_right = score(s.me.at + right * step) >= score(s.me.at - right * step);
         let mm = if to_right { step } else { -step };

@@ -1,13 +1,12 @@
 //! `ShootOpen`: turn (holding the ball) to the open part of their goal and kick.
 
 use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, heading_to, spin};
-use crate::plan::aim::open_aim;
 use crate::plan::vocabulary::ActionDef;
 use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
 
 /// Shoot where the goalkeeper is not: the point of their mouth whose line
-/// clears every robot by most ([`open_aim`]). The turn holds the ball with
+/// clears every robot by most ([`crate::plan::aim::open_aim`]). The turn holds the ball with
 /// HOLD_SPIN when the robot runs the extensions; a turn under 5 degrees is
 /// left out.
 pub struct ShootOpen;
@@ -22,9 +21,7 @@ impl Action for ShootOpen {
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, _: &mut Memory) -> Order {
-        let robots: Vec<_> = s.opponents.iter().chain(&s.mate).copied().collect();
-        let from = s.ball.map_or(s.me.at, |b| b.at);
-        let aim = open_aim(from, s.their_goal, &robots);
+        let aim = s.open_shot();
         let turn = wrap_angle(heading_to(s, aim.point) - s.me.heading);
         let ms = (args[KICK_TIME] * 1000.0).round().clamp(1.0, 65535.0) as u16;
         let mut instructions = Vec::new();
