@@ -75,6 +75,10 @@ pub struct Cli {
     #[arg(long, value_name = "FILE")]
     pub world: Option<PathBuf>,
 
+    /// Our robots' profile: whether they run the extension instructions [default: the spec's firmware].
+    #[arg(long, value_name = "FILE")]
+    pub robot_profile: Option<PathBuf>,
+
     /// Serve the operator console on this address [default: 127.0.0.1:7878].
     #[arg(long, value_name = "ADDR")]
     pub console: Option<std::net::SocketAddr>,
@@ -309,14 +313,17 @@ impl MatchConfig {
 
 /// Open the RF stick of each robot given: `-1` speaks to target 1, `-2` to
 /// target 2, each on its own stick; either may be absent.
-pub fn open_radios(config: &MatchConfig) -> Result<crate::comms::Radios> {
+pub fn open_radios(
+    config: &MatchConfig,
+    link: crate::comms::LinkConfig,
+) -> Result<crate::comms::Radios> {
     let mut radios = crate::comms::Radios::default();
     for (robot, device) in [
         (crate::protocol::Address::Defender, &config.defender),
         (crate::protocol::Address::Attacker, &config.attacker),
     ] {
         if let Some(device) = device {
-            let radio = radio::open_radio(device, robot, crate::comms::LinkConfig::default())?;
+            let radio = radio::open_radio(device, robot, link)?;
             radios.0.insert(robot, radio);
         }
     }
@@ -460,7 +467,16 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let pitch = load_pitch(config.pitch.as_ref())?;
             let params = load_world(cli.world.as_deref())?;
             let camera = open_camera(cli.camera.as_deref(), &pitch)?;
-            let radios = open_radios(&config)?;
+            // The profile says whether the links may send the extensions.
+            let extensions = match &cli.robot_profile {
+                Some(path) => crate::firmware::profile::load(path)?.extensions,
+                None => false,
+            };
+            let link = crate::comms::LinkConfig {
+                extensions,
+                ..crate::comms::LinkConfig::default()
+            };
+            let radios = open_radios(&config, link)?;
             let console = start_console(&cli)?;
             println!("{}", config.summary());
             for (robot, radio) in &radios.0 {

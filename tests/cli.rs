@@ -437,3 +437,22 @@ fn a_bad_sweep_exits_2_before_any_match() {
         assert!(!stdout(&o).contains("values"), "{arg}: played");
     }
 }
+
+#[test]
+fn a_robot_profile_that_does_not_load_exits_2_before_the_run() {
+    let o = crab(&[
+        "--plan",
+        "game",
+        "--robot-profile",
+        "/no/such/profile.ron",
+        "--camera",
+        "none",
+        "--no-console",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/no/such/profile.ron"),
+        "{}",
+        stderr(&o)
+    );
+}
