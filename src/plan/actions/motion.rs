@@ -150,6 +150,12 @@ pub fn slide_in(
         // The slow stretch at `speed / 255` of about 340 mm/s.
         order.delay += slow.abs() / (340.0 * f64::from(speed) / 255.0);
     }
+    opening_first(s, order, timing)
+}
+
+/// `order` with GRABBER_OPEN first when the grabbers are believed closed
+/// (a missed grab): the retry starts at once.
+pub fn opening_first(s: &Situation, mut order: Order, timing: &Timing) -> Order {
     if !s.grabbers_open {
         order.instructions.insert(0, Instruction::GrabberOpen);
         order.delay += timing.open_time;

@@ -1,9 +1,7 @@
 //! `MoveToCatchPoint`: slide the ball into the catch zone straight and slowly, or turn for it first; grabbers opened first if closed.
 
-use super::motion::{SMALLEST_TURN, slide_in};
-use super::{
-    Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, spin,
-};
+use super::motion::{SMALLEST_TURN, opening_first, slide_in};
+use super::{Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing, spin};
 use crate::plan::geometry::choose_catch;
 use glam::DVec2;
 
@@ -38,16 +36,6 @@ const CLEAR_AHEAD: f64 = 160.0;
 /// A robot's centre nearer a wall than this cannot turn freely (its
 /// corners are 155 mm out), mm.
 const WALL_CLEAR: f64 = 175.0;
-
-/// `order` with GRABBER_OPEN first when the grabbers are believed closed
-/// (a missed grab): the retry starts at once.
-fn opening_first(s: &Situation, mut order: Order, timing: &Timing) -> Order {
-    if !s.grabbers_open {
-        order.instructions.insert(0, Instruction::GrabberOpen);
-        order.delay += timing.open_time;
-    }
-    order
-}
 
 /// A sideways slide of `lateral` mm, shortened so the robot stops
 /// [`WALL_CLEAR`] from the walls.
@@ -180,6 +168,7 @@ mod tests {
     use super::super::testing::{memory, situation, timing};
     use super::*;
     use crate::plan::compile::Args;
+    use crate::protocol::Instruction;
 
     const ARGS: Args = Args([200.0, 100.0, 85.0, 35.0, 0.0, 0.0]);
 
