@@ -345,8 +345,9 @@ fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<Ex
         Drill::Grab => {
             let r = crate::sim::drill::grab(config, args.trials)?;
             let mean = r.times.iter().sum::<f64>() / r.times.len().max(1) as f64;
+            let median = crate::sim::summary::median(&r.times);
             println!(
-                "grab drill: {} of {} balls grabbed ({:.0}%) within {} s, in {mean:.1} s on average",
+                "grab drill: {} of {} balls grabbed ({:.0}%) within {} s, in {median:.1} s median ({mean:.1} s mean)",
                 r.grabbed,
                 r.trials,
                 100.0 * f64::from(r.grabbed) / f64::from(r.trials.max(1)),

@@ -51,9 +51,22 @@ pub struct CatchPlan {
 /// one for each catch-point and each direction of movement, only two end
 /// facing the ball; the smaller of those two is taken).
 pub fn choose_catch(robot: DVec2, heading: f64, ball: DVec2, distance: f64) -> Option<CatchPlan> {
+    choose_catch_where(robot, heading, ball, distance, |_| true)
+}
+
+/// [`choose_catch`] among the catch-points for which `fits` holds (`None`
+/// also when neither does).
+pub fn choose_catch_where(
+    robot: DVec2,
+    heading: f64,
+    ball: DVec2,
+    distance: f64,
+    fits: impl Fn(DVec2) -> bool,
+) -> Option<CatchPlan> {
     let points = catch_points(robot, ball, distance)?;
     points
         .into_iter()
+        .filter(|&p| fits(p))
         .map(|point| {
             let face = (ball - point).y.atan2((ball - point).x);
             CatchPlan {

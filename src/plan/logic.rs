@@ -44,6 +44,12 @@ pub enum Atom {
     BallWithin(f64),
     /// A shot at the open part of their goal clears every opponent by this many mm.
     ShotOpen(f64),
+    /// The moving ball's path crosses our goal line within the mouth widened by this many mm each side.
+    BallOnTarget(f64),
+    /// The robot is nearer our goal's centre than the ball is, by this many mm.
+    GoalSideOfBall(f64),
+    /// The ball is within this many mm of their goal's centre.
+    BallNearTheirGoal(f64),
 }
 
 /// A compiled precondition.
@@ -108,6 +114,9 @@ pub fn describe_atom(a: &Atom) -> String {
         Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
         Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
         Atom::ShotOpen(d) => format!("ShotOpen({d} mm)"),
+        Atom::BallOnTarget(d) => format!("BallOnTarget({d} mm)"),
+        Atom::GoalSideOfBall(d) => format!("GoalSideOfBall({d} mm)"),
+        Atom::BallNearTheirGoal(d) => format!("BallNearTheirGoal({d} mm)"),
         other => format!("{other:?}"),
     }
 }

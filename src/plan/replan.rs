@@ -12,8 +12,10 @@
 //! compares every tick's [`Situation`] with it; the first departure that
 //! holds is the reason to decide again:
 //!
-//! - the ball moved more than `replan_ball_moved` from where it was seen
-//!   (or was first seen);
+//! - the ball is more than `replan_ball_moved` from where the decision
+//!   expected it: where it was seen, carried on at the velocity it had
+//!   (a ball rolling on as it did is no news, a ball that stops, bounces or
+//!   is kicked is; so is a ball first seen);
 //! - a robot came within `replan_path_clearance` of the path to the target,
 //!   where none was at the decision (one already there was planned around);
 //! - the robot got within `replan_arrived` of its target: the action is
@@ -36,6 +38,8 @@ use super::situation::Situation;
 pub struct Assumed {
     /// Where the ball was, if seen.
     pub ball: Option<DVec2>,
+    /// Its velocity then, mm/s: a ball rolling on as it did is no news.
+    pub ball_velocity: DVec2,
     /// Where the robot was.
     pub from: DVec2,
     /// Where its action moves it, if anywhere.
@@ -98,6 +102,11 @@ pub fn path_blocked(s: &Situation, from: DVec2, target: DVec2, clearance: f64) -
 pub fn assume(s: &Situation, target: Option<DVec2>, face: Option<f64>, r: &Replanning) -> Assumed {
     Assumed {
         ball: s.ball.map(|b| b.at),
+        // A ball below `ball_static` is taken to stay put (its speed then is noise).
+        ball_velocity: s
+            .ball
+            .filter(|_| s.ball_moving)
+            .map_or(DVec2::ZERO, |b| b.velocity),
         from: s.me.at,
         target,
         blocked: target.is_some_and(|t| path_blocked(s, s.me.at, t, r.replan_path_clearance)),
@@ -130,7 +139,9 @@ pub fn departed(
         return None;
     }
     let moved = match (assumed.ball, ball) {
-        (Some(was), Some(now)) => was.distance(now) > r.replan_ball_moved,
+        (Some(was), Some(now)) => {
+            (was + assumed.ball_velocity * since).distance(now) > r.replan_ball_moved
+        }
         // A ball that appears is news; one that disappears may be held.
         (None, Some(_)) => r.replan_ball_moved < 10_000.0,
         _ => false,
@@ -215,6 +226,24 @@ mod tests {
             departed(&a, &at(DVec2::ZERO, None), 0.0, 0.0, 0.0, &r),
             None,
             "hidden, maybe held"
+        );
+    }
+
+    #[test]
+    fn a_ball_rolling_on_as_it_did_is_no_news_but_one_that_stops_is() {
+        let r = replanning();
+        let mut s = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
+        s.ball.as_mut().expect("ball").velocity = DVec2::new(-1000.0, 0.0);
+        s.ball_moving = true;
+        let a = assume(&s, None, None, &r);
+        // Half a second later it is 500 mm on, where it was expected.
+        let on = at(DVec2::ZERO, Some(DVec2::new(10.0, 20.0)));
+        assert_eq!(departed(&a, &on, 0.0, 0.0, 0.5, &r), None);
+        // It stopped where it was: 500 mm from where it was expected.
+        let stopped = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
+        assert_eq!(
+            departed(&a, &stopped, 0.0, 0.0, 0.5, &r),
+            Some(Departure::BallMoved)
         );
     }
 

@@ -175,6 +175,19 @@ impl Ctx<'_> {
                 Cond::Atom(Atom::BallWithin(with("BallWithin", a, Kind::Length)?))
             }
             CondSpec::ShotOpen(a) => Cond::Atom(Atom::ShotOpen(with("ShotOpen", a, Kind::Length)?)),
+            CondSpec::BallOnTarget(a) => {
+                Cond::Atom(Atom::BallOnTarget(with("BallOnTarget", a, Kind::Length)?))
+            }
+            CondSpec::BallNearTheirGoal(a) => Cond::Atom(Atom::BallNearTheirGoal(with(
+                "BallNearTheirGoal",
+                a,
+                Kind::Length,
+            )?)),
+            CondSpec::GoalSideOfBall(a) => Cond::Atom(Atom::GoalSideOfBall(with(
+                "GoalSideOfBall",
+                a,
+                Kind::Length,
+            )?)),
         })
     }
 }

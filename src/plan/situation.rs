@@ -196,6 +196,15 @@ impl Situation {
         (self.field_half.x - p.x.abs()).min(self.field_half.y - p.y.abs())
     }
 
+    /// The unit vector from the wall nearest `p` into the pitch.
+    pub fn off_wall(&self, p: DVec2) -> DVec2 {
+        if self.field_half.x - p.x.abs() < self.field_half.y - p.y.abs() {
+            DVec2::new(-p.x.signum(), 0.0)
+        } else {
+            DVec2::new(0.0, -p.y.signum())
+        }
+    }
+
     /// The best shot at their goal from the ball (from the robot when the
     /// ball is hidden), clear of the opponents and the teammate.
     pub fn open_shot(&self) -> super::aim::Aim {
@@ -211,6 +220,15 @@ impl Situation {
             .map(|r| r.at)
             .collect();
         super::aim::open_aim(from, self.their_goal.centre, self.their_goal.mouth, &robots)
+    }
+
+    /// Where the ball's path crosses our goal line (its `y`), if it moves
+    /// towards it.
+    pub fn ball_crossing(&self) -> Option<f64> {
+        let b = self.ball?;
+        let to_line = self.our_goal.centre.x - b.at.x;
+        (b.velocity.x < -1.0 && to_line < 0.0)
+            .then(|| b.at.y + b.velocity.y * to_line / b.velocity.x)
     }
 
     /// Where the ball is, or their goal when it is not seen.
@@ -252,6 +270,19 @@ impl Situation {
             Atom::BallSeen => ball.is_some(),
             Atom::BallWithin(d) => ball.is_some_and(|b| (b.at - me.at).length() <= d),
             Atom::ShotOpen(d) => self.open_shot().clearance >= d,
+            Atom::BallNearTheirGoal(d) => {
+                ball.is_some_and(|b| (b.at - self.their_goal.centre).length() < d)
+            }
+            Atom::GoalSideOfBall(d) => ball.is_some_and(|b| {
+                let goal = self.our_goal.centre;
+                b.at.distance(goal) - me.at.distance(goal) >= d
+            }),
+            Atom::BallOnTarget(d) => {
+                self.ball_moving
+                    && self.ball_crossing().is_some_and(|y| {
+                        (y - self.our_goal.centre.y).abs() <= self.our_goal.mouth / 2.0 + d
+                    })
+            }
         }
     }
 
@@ -362,6 +393,43 @@ mod tests {
         let far = Some(DVec2::new(360.0, 0.0));
         assert!(!Situation::assess(seen(DVec2::ZERO, 0.0, far, false), vec![], &b).has_ball);
         assert!(Situation::assess(seen(DVec2::ZERO, 0.0, None, false), vec![], &b).has_ball);
+    }
+
+    #[test]
+    fn a_ball_is_on_target_when_its_path_enters_our_goal() {
+        let b = beliefs();
+        let rolling = |at: DVec2, v: DVec2| {
+            let mut seen = seen(DVec2::ZERO, 0.0, Some(at), true);
+            seen.ball.as_mut().expect("ball").velocity = v;
+            Situation::assess(seen, vec![], &b)
+        };
+        let on = Atom::BallOnTarget(100.0);
+        // From the centre spot towards the post at y = 300: on target.
+        assert!(rolling(DVec2::ZERO, DVec2::new(-1455.0, 350.0)).holds(&on));
+        // Wide of the post by more than the margin, or going away: not.
+        assert!(!rolling(DVec2::ZERO, DVec2::new(-1455.0, 500.0)).holds(&on));
+        assert!(!rolling(DVec2::ZERO, DVec2::new(1000.0, 0.0)).holds(&on));
+        // A still ball is on target of nothing.
+        assert!(!rolling(DVec2::new(-1000.0, 0.0), DVec2::ZERO).holds(&on));
+    }
+
+    #[test]
+    fn goal_side_and_near_their_goal_measure_from_the_goal_centres() {
+        let b = beliefs();
+        let s = Situation::assess(
+            seen(
+                DVec2::new(-1200.0, 0.0),
+                0.0,
+                Some(DVec2::new(-1000.0, 0.0)),
+                true,
+            ),
+            vec![],
+            &b,
+        );
+        assert!(s.holds(&Atom::GoalSideOfBall(100.0)));
+        assert!(!s.holds(&Atom::GoalSideOfBall(300.0)));
+        assert!(!s.holds(&Atom::BallNearTheirGoal(2000.0)));
+        assert!(s.holds(&Atom::BallNearTheirGoal(2500.0)));
     }
 
     #[test]

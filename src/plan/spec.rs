@@ -123,6 +123,13 @@ pub enum CondSpec {
     /// A shot from the ball at the open part of their goal clears every
     /// opponent's line by this much.
     ShotOpen(Arg),
+    /// The moving ball's path crosses our goal line within the mouth,
+    /// widened by this much each side.
+    BallOnTarget(Arg),
+    /// The robot is nearer our goal's centre than the ball is, by this much.
+    GoalSideOfBall(Arg),
+    /// The ball is within this distance of their goal's centre.
+    BallNearTheirGoal(Arg),
 }
 
 /// An action, as written: a name from the vocabulary, bare (`GrabBall`) or

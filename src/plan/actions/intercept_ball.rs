@@ -2,14 +2,19 @@
 
 use glam::DVec2;
 
+use super::motion::go_to_pose;
 use super::{Action, Args, Memory, Order, Situation, Timing, spin, strait};
 use crate::plan::geometry::right_of;
 use crate::world::geometry::wrap_angle;
 
 /// The spec's section 7.3.2 improvement: a defender far from its defending
-/// point while the ball comes does not go there; it turns to face the ball
-/// and moves sideways onto the ball's line where it passes nearest, in one
-/// packet. A ball moving away from the robot is met at the defending point.
+/// point while the ball comes does not go there; it gets onto the ball's
+/// line. Sideways moves are the quickest, so when its sideways line crosses
+/// the ball's path ahead of the ball, in front of our goal, and it can get
+/// there about as soon as the ball, it only slides there. Otherwise it turns
+/// to face the ball and slides onto its line where it passes nearest, or,
+/// when the ball is past it already, where it reaches our goal line. With
+/// no ball moving it goes to the defending point, facing the ball.
 pub struct InterceptBall;
 
 /// How far in front of our goal line the robot meets the ball at least, mm.
@@ -18,27 +23,57 @@ const GOAL_LINE_MARGIN: f64 = 150.0;
 impl Action for InterceptBall {
     const DEF: crate::plan::vocabulary::ActionDef = crate::plan::vocabulary::ActionDef {
         name: "InterceptBall",
-        doc: "Face the incoming ball and move sideways onto its line where it passes nearest (in front of our goal line); one packet.",
+        doc: "Onto the moving ball's line in front of our goal: a slide when the robot's sideways line crosses it in time, else face the ball and slide to where it passes nearest (or reaches our goal line, once past); one packet.",
         args: &[],
     };
 
     fn act(s: &Situation, _: &Args, timing: &Timing, memory: &mut Memory) -> Order {
-        let (ball, v) = s
+        let Some((ball, v)) = s
             .ball
-            .map_or((s.defend_point, DVec2::ZERO), |b| (b.at, b.velocity));
-        let point = if v.length_squared() > 1.0 {
-            let t = (s.me.at - ball).dot(v) / v.length_squared();
-            let p = ball + v * t.max(0.0);
-            DVec2::new(p.x.max(s.our_goal.centre.x + GOAL_LINE_MARGIN), p.y)
-        } else {
-            s.defend_point
+            .map(|b| (b.at, b.velocity))
+            .filter(|(_, v)| v.length_squared() > 1.0)
+        else {
+            // No ball coming: face it from the defending point.
+            let ball = s.ball_or_their_goal();
+            let d = ball - s.defend_point;
+            memory.target = Some(s.defend_point);
+            return go_to_pose(s, s.defend_point, d.y.atan2(d.x), timing);
         };
-        let face = if v.length_squared() > 1.0 {
-            (-v).y.atan2(-v.x)
+        let line = s.our_goal.centre.x + GOAL_LINE_MARGIN;
+        let face = (-v).y.atan2(-v.x);
+        // Without a turn: where the ball's path crosses the robot's sideways
+        // line, if the ball has not passed it and the robot gets there first.
+        let right = right_of(s.me.heading);
+        if let Some((t, mm)) = crossing(ball, v, s.me.at, right) {
+            let point = s.me.at + right * mm;
+            if t > 0.0 && point.x >= line && mm.abs() / REACH_SPEED <= t + SLACK {
+                memory.target = Some(point);
+                return Order {
+                    instructions: vec![strait(mm)],
+                    delay: timing.move_delay(mm),
+                };
+            }
+        }
+        // Otherwise turn onto the line: where it passes nearest, or, once the
+        // ball is past the robot, where it reaches our goal line.
+        let t = (s.me.at - ball).dot(v) / v.length_squared();
+        let nearest = ball + v * t;
+        let point = if t > 0.0 && nearest.x >= line {
+            nearest
+        } else if v.x < 0.0 && ball.x > line {
+            ball + v * ((line - ball.x) / v.x)
         } else {
-            (ball - point).y.atan2((ball - point).x)
+            DVec2::new(nearest.x.max(line), nearest.y)
         };
-        let turn = wrap_angle(face - s.me.heading);
+        memory.target = Some(point);
+        // Facing the ball or away from it, whichever is the smaller turn:
+        // the body blocks either way, and a long turn lets the ball by.
+        let mut turn = wrap_angle(face - s.me.heading);
+        let mut face = face;
+        if turn.abs() > std::f64::consts::FRAC_PI_2 + TURN_PREFERENCE {
+            face = wrap_angle(face + std::f64::consts::PI);
+            turn = wrap_angle(face - s.me.heading);
+        }
         let mut instructions = Vec::new();
         let mut delay = timing.no_turn;
         if turn.abs() >= super::motion::SMALLEST_TURN {
@@ -47,12 +82,36 @@ impl Action for InterceptBall {
         }
         let mm = (point - s.me.at).dot(right_of(face));
         instructions.push(strait(mm));
-        memory.target = Some(point);
         Order {
             instructions,
             delay: delay + timing.move_delay(mm),
         }
     }
+}
+
+/// How fast the robot is taken to move sideways when judging whether it
+/// gets onto the ball's path in time, mm/s.
+const REACH_SPEED: f64 = 340.0;
+
+/// How much longer a turn to face the ball may be than one to face away, rad.
+const TURN_PREFERENCE: f64 = 0.35;
+
+/// How much later than the ball the robot may arrive and still try, s (the
+/// ball slows as it rolls).
+const SLACK: f64 = 0.3;
+
+/// Where the ray `ball + v t` (t in seconds) meets the line `at + right m`:
+/// `(t, m)`, or `None` when they are parallel.
+fn crossing(ball: DVec2, v: DVec2, at: DVec2, right: DVec2) -> Option<(f64, f64)> {
+    // ball + v t = at + right m  =>  v t - right m = at - ball.
+    let det = v.x * (-right.y) - v.y * (-right.x);
+    if det.abs() < 1e-9 * v.length() {
+        return None;
+    }
+    let d = at - ball;
+    let t = (d.x * (-right.y) - d.y * (-right.x)) / det;
+    let m = (v.x * d.y - v.y * d.x) / det;
+    Some((t, m))
 }
 
 #[cfg(test)]
@@ -75,5 +134,42 @@ mod tests {
         assert!((p - DVec2::new(-900.0, 0.0)).length() < 1e-6, "{p}");
         // Facing the ball (+x) already: no turn, 400 mm to the right.
         assert_eq!(o.instructions, [crate::protocol::Instruction::Strait(400)]);
+    }
+
+    #[test]
+    fn a_ball_crossing_its_sideways_line_in_time_is_met_by_a_slide() {
+        // Facing +y (sideways axis along x), the ball coming from upfield
+        // at an angle: the path crosses x-axis line ahead of the ball.
+        let mut s = situation(DVec2::new(-600.0, 0.0), 90.0, None);
+        s.ball = Some(BallFacts {
+            at: DVec2::new(0.0, 300.0),
+            velocity: DVec2::new(-1000.0, -300.0),
+        });
+        let mut m = memory();
+        let o = InterceptBall::act(&s, &Args::default(), &timing(), &mut m);
+        // On the ball's path: (0, 300) + t (-1000, -300) at y = 0 is
+        // x = -1000, 400 mm to the robot's left, with no turn.
+        assert_eq!(o.instructions, [crate::protocol::Instruction::Strait(-400)]);
+        let p = m.target.expect("target");
+        assert!((p - DVec2::new(-1000.0, 0.0)).length() < 1e-6, "{p}");
+    }
+
+    #[test]
+    fn a_ball_past_the_robot_is_met_where_it_reaches_our_goal_line() {
+        // The ball is between the robot and our goal, rolling in; the
+        // robot's sideways line (x = -900) is behind the ball.
+        let mut s = situation(DVec2::new(-900.0, 400.0), 0.0, None);
+        s.ball = Some(BallFacts {
+            at: DVec2::new(-1100.0, 0.0),
+            velocity: DVec2::new(-300.0, 0.0),
+        });
+        let mut m = memory();
+        InterceptBall::act(&s, &Args::default(), &timing(), &mut m);
+        let p = m.target.expect("target");
+        assert!(
+            p.x < -1100.0 && p.y.abs() < 1e-6,
+            "ahead of the ball, on its path: {p}"
+        );
+        assert!(p.x >= s.our_goal.centre.x + GOAL_LINE_MARGIN - 1e-6, "{p}");
     }
 }

@@ -26,6 +26,7 @@ use crate::world::geometry::wrap_angle;
 mod approach_catch_point;
 mod approach_from_goal_side;
 mod brake;
+mod carry_forward;
 mod face_ball;
 mod follow_ball;
 mod follow_ball_on_goal_line;
@@ -49,6 +50,7 @@ mod wiggle;
 pub use approach_catch_point::ApproachCatchPoint;
 pub use approach_from_goal_side::ApproachFromGoalSide;
 pub use brake::Brake;
+pub use carry_forward::CarryForward;
 pub use face_ball::FaceBall;
 pub use follow_ball::FollowBall;
 pub use follow_ball_on_goal_line::FollowBallOnGoalLine;
@@ -170,6 +172,7 @@ built_in!(
     InterceptBall,
     ShootOpen,
     Reposition,
+    CarryForward,
 );
 
 /// ABI SPIN for a team-frame turn (counter-clockwise positive): clockwise

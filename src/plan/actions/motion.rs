@@ -84,6 +84,15 @@ pub fn go_to_pose(s: &Situation, to: DVec2, face: f64, timing: &Timing) -> Order
     }
 }
 
+/// A turn holding the ball: HOLD_SPIN (the grabber motor keeps closing)
+/// when the robot runs the extensions, SPIN otherwise.
+pub fn holding_spin(s: &Situation, turn: f64) -> Instruction {
+    match spin(turn) {
+        Instruction::Spin(a) if s.extensions => Instruction::HoldSpin(a),
+        other => other,
+    }
+}
+
 /// How far from the catch-point sideways a robot that is not on the
 /// point's line goes first, mm: far enough that its turn there clears the
 /// ball.

@@ -1,9 +1,10 @@
 //! `MoveToCatchPoint`: slide the ball into the catch zone straight and slowly, or turn for it first; grabbers opened first if closed.
 
-use super::motion::{SMALLEST_TURN, opening_first, slide_in};
-use super::{Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing, spin};
-use crate::plan::geometry::choose_catch;
-use glam::DVec2;
+use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
+use super::{
+    Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, spin,
+};
+use crate::plan::geometry::{catch_points, choose_catch, choose_catch_where};
 
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
@@ -58,6 +59,40 @@ fn keep_off_walls(s: &Situation, lateral: f64) -> f64 {
     }
 }
 
+/// A sideways step that takes the robot [`WALL_CLEAR`] and a margin from
+/// the wall it is nearest, if its sideways axis points off that wall
+/// enough for one.
+fn step_off_wall(s: &Situation) -> Option<f64> {
+    let along = right_of(s.me.heading).dot(s.off_wall(s.me.at));
+    (along.abs() > 0.3).then(|| {
+        along.signum() * ((WALL_CLEAR - s.wall_distance(s.me.at)).max(0.0) + 60.0) / along.abs()
+    })
+}
+
+/// How far from the robot's centre a turn sweeps with its grabbers open,
+/// with the ball's radius and a margin, mm (the open arms' tips are about
+/// 270 mm out).
+const TURN_SWEEP: f64 = 310.0;
+
+/// A sideways step away from the ball (never towards it, which pushes it
+/// along) until it is [`TURN_SWEEP`] away, so the next turn clears it.
+fn step_clear(
+    s: &Situation,
+    ahead: f64,
+    lateral: f64,
+    timing: &Timing,
+    memory: &mut Memory,
+) -> Order {
+    let away = if lateral > 0.0 { -1.0 } else { 1.0 };
+    let needed = (TURN_SWEEP * TURN_SWEEP - ahead * ahead).max(0.0).sqrt();
+    let mm = keep_off_walls(s, away * (needed - lateral.abs()).max(SMALLEST_STEP));
+    memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
+    opening_first(s, super::moving(mm, timing), timing)
+}
+
+/// The shortest step [`step_clear`] takes, mm.
+const SMALLEST_STEP: f64 = 40.0;
+
 /// The slow stretch's length.
 pub const SLOW_DISTANCE_ARG: ArgDef = ArgDef::new(
     "slow_distance",
@@ -89,13 +124,44 @@ impl Action for MoveToCatchPoint {
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
+        let order = approach(s, args, timing, memory);
+        // A slide the walls cut to nothing would be sent again and again:
+        // off the wall instead.
+        let moves = order.instructions.iter().any(|i| match i {
+            Instruction::Strait(mm) => mm.unsigned_abs() >= SMALLEST_MOVE as u16,
+            Instruction::SpdSet(_) | Instruction::GrabberOpen => false,
+            _ => true,
+        });
+        if !moves
+            && s.wall_distance(s.me.at) < WALL_CLEAR + 40.0
+            && let Some(mm) = step_off_wall(s)
+        {
+            memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
+            return opening_first(s, super::moving(mm, timing), timing);
+        }
+        order
+    }
+}
+
+/// [`MoveToCatchPoint`]'s order, before the walls are checked.
+fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
+    {
         let ball = s.ball_or_their_goal();
         let d = ball - s.me.at;
         let ahead = d.dot(unit(s.me.heading));
         let lateral = d.dot(right_of(s.me.heading));
-        if (ahead - args[CATCH_DISTANCE]).abs() <= args[CATCH_BAND] {
+        let in_band = (ahead - args[CATCH_DISTANCE]).abs() <= args[CATCH_BAND];
+        let slide = keep_off_walls(s, lateral);
+        if in_band && slide.abs() < SMALLEST_MOVE && lateral.abs() >= SMALLEST_MOVE {
+            // The slide runs into a wall: off it first, then judge again.
+            if let Some(mm) = step_off_wall(s) {
+                memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
+                return opening_first(s, super::moving(mm, timing), timing);
+            }
+        }
+        if in_band {
             // Slide until the ball is straight ahead (not into a wall).
-            let lateral = keep_off_walls(s, lateral);
+            let lateral = slide;
             let point = s.me.at + right_of(s.me.heading) * lateral;
             memory.target = Some(point);
             memory.catch_point = None;
@@ -109,28 +175,45 @@ impl Action for MoveToCatchPoint {
             );
         }
         // The tangent catch-point from where the robot is now.
-        let Some(plan) = choose_catch(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE]) else {
-            // Inside the catch circle: step aside first.
-            return opening_first(s, super::moving(-args[CATCH_DISTANCE], timing), timing);
+        if catch_points(s.me.at, ball, args[CATCH_DISTANCE]).is_some()
+            && choose_catch_where(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE], |p| {
+                s.wall_distance(p) >= WALL_CLEAR
+            })
+            .is_none()
+        {
+            // Both tangent catch-points lie too near a wall (the ball is at
+            // one): catch it from the pitch's side, facing the wall.
+            let point = ball + s.off_wall(ball) * args[CATCH_DISTANCE];
+            let face = (ball - point).y.atan2((ball - point).x);
+            memory.target = Some(point);
+            memory.catch_point = None;
+            return slide_in(
+                s,
+                point,
+                face,
+                args[SLOW_DISTANCE],
+                args[SLOW_SPEED],
+                timing,
+            );
+        }
+        let Some(plan) =
+            choose_catch_where(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE], |p| {
+                s.wall_distance(p) >= WALL_CLEAR
+            })
+            .or_else(|| choose_catch(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE]))
+        else {
+            // Inside the catch circle: step aside, away from the ball.
+            return step_clear(s, ahead, lateral, timing, memory);
         };
         let face = plan.heading;
         let turn = wrap_angle(face - s.me.heading);
         // A robot against a wall cannot turn: its corners catch. Step off.
-        if s.wall_distance(s.me.at) < WALL_CLEAR && turn.abs() > 2.0 * SMALLEST_TURN {
-            let right = right_of(s.me.heading);
-            let toward_middle =
-                if s.field_half.x - s.me.at.x.abs() < s.field_half.y - s.me.at.y.abs() {
-                    DVec2::new(-s.me.at.x.signum(), 0.0)
-                } else {
-                    DVec2::new(0.0, -s.me.at.y.signum())
-                };
-            let along = right.dot(toward_middle);
-            if along.abs() > 0.4 {
-                let mm =
-                    along.signum() * (WALL_CLEAR - s.wall_distance(s.me.at) + 60.0) / along.abs();
-                memory.target = Some(s.me.at + right * mm);
-                return opening_first(s, super::moving(mm, timing), timing);
-            }
+        if s.wall_distance(s.me.at) < WALL_CLEAR
+            && turn.abs() > 2.0 * SMALLEST_TURN
+            && let Some(mm) = step_off_wall(s)
+        {
+            memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
+            return opening_first(s, super::moving(mm, timing), timing);
         }
         // Facing about right already, far to the side and clear of the
         // ball: slide part of the way, the rest judged nearer.
@@ -151,6 +234,10 @@ impl Action for MoveToCatchPoint {
             };
             memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
             return opening_first(s, super::moving(mm, timing), timing);
+        }
+        // A turn this near the ball would swing the open arms into it.
+        if d.length() < TURN_SWEEP {
+            return step_clear(s, ahead, lateral, timing, memory);
         }
         memory.face = Some(face);
         let order = Order {
@@ -188,6 +275,46 @@ mod tests {
             ]
         );
         assert_eq!(m.target, Some(DVec2::new(0.0, -500.0)));
+    }
+
+    #[test]
+    fn inside_the_catch_circle_it_steps_away_from_the_ball_before_turning() {
+        // Facing +x, the ball 150 mm to the left (+y): a step right (+).
+        let s = situation(DVec2::ZERO, 0.0, Some(DVec2::new(0.0, 150.0)));
+        let mut m = memory();
+        let o = MoveToCatchPoint::act(&s, &ARGS, &timing(), &mut m);
+        match o.instructions[..] {
+            [Instruction::Strait(mm)] => assert!(mm > 0, "{mm}"),
+            ref other => panic!("{other:?}"),
+        }
+        let t = m.target.expect("target");
+        assert!(
+            t.distance(DVec2::new(0.0, 150.0)) >= TURN_SWEEP - 1.0,
+            "{t}"
+        );
+        // 260 mm off and needing a turn: still too near to turn.
+        let s = situation(DVec2::ZERO, 0.0, Some(DVec2::new(-100.0, 240.0)));
+        let o = MoveToCatchPoint::act(&s, &ARGS, &timing(), &mut memory());
+        assert!(
+            matches!(o.instructions[..], [Instruction::Strait(mm)] if mm > 0),
+            "{:?}",
+            o.instructions
+        );
+    }
+
+    #[test]
+    fn a_ball_at_a_wall_is_caught_from_the_pitchs_side() {
+        // The ball 100 mm from the top wall, the robot below it: both
+        // tangent catch-points lie within 175 mm of the wall.
+        let mut s = situation(DVec2::new(0.0, 300.0), 0.0, Some(DVec2::new(0.0, 965.0)));
+        s.field_half = DVec2::new(1455.0, 1065.0);
+        let mut m = memory();
+        MoveToCatchPoint::act(&s, &ARGS, &timing(), &mut m);
+        let t = m.target.expect("target");
+        assert!(
+            (t - DVec2::new(0.0, 765.0)).length() < 1e-6,
+            "straight out from the wall: {t}"
+        );
     }
 
     #[test]

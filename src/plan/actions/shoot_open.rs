@@ -1,6 +1,6 @@
 //! `ShootOpen`: turn (holding the ball) to the open part of their goal and kick.
 
-use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, heading_to, spin};
+use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, heading_to};
 use crate::plan::vocabulary::ActionDef;
 use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
@@ -27,14 +27,7 @@ impl Action for ShootOpen {
         let mut instructions = Vec::new();
         let mut delay = timing.no_turn;
         if turn.abs() >= super::motion::SMALLEST_TURN {
-            instructions.push(if s.extensions {
-                match spin(turn) {
-                    Instruction::Spin(a) => Instruction::HoldSpin(a),
-                    other => other,
-                }
-            } else {
-                spin(turn)
-            });
+            instructions.push(super::motion::holding_spin(s, turn));
             delay = timing.turn_delay(turn);
         }
         instructions.push(Instruction::Kick(ms));
