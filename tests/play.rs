@@ -120,9 +120,9 @@ fn grab_times(path: &str) -> Vec<f64> {
 
 #[test]
 fn grabs_from_ten_positions_and_headings_are_faster_than_in_2016() {
-    // The target is each within 4 s; game.ron takes longer on 3 of
-    // the 10 (6.7, 7.8 and 4.8 s; docs/play.md reports it as missed). What holds: every ball
-    // is grabbed, and in less time in all than the 2016 approach.
+    // The target is each within 4 s; game.ron takes longer on 5 of
+    // the 10 (4.3 to 6.7 s; docs/play.md reports it as missed). What holds:
+    // every ball is grabbed, and in less time in all than the 2016 approach.
     let game = grab_times("plans/game.ron");
     let seed = grab_times("plans/seed.ron");
     assert!(game.iter().all(|&t| t < 20.0), "not grabbed: {game:?}");
