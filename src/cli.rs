@@ -11,6 +11,7 @@ mod matches;
 mod packet;
 mod plans;
 mod radio;
+mod ranges;
 mod robot;
 mod setup;
 mod sim;
@@ -192,9 +193,21 @@ impl PlanRef {
             }
         }
     }
+    /// A path that is there but no file (a directory, a FIFO, a device, a
+    /// symlink loop) is an error naming what it is, not "not found".
+    pub fn refuse_non_file(&self) -> Result<(), crate::assets::AssetError> {
+        match self {
+            PlanRef::Path(p) if std::fs::symlink_metadata(p).is_ok() => {
+                crate::assets::regular_file(p)
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// The plan file, the first candidate that exists.
     pub fn find(&self) -> Result<PathBuf> {
         let tried = self.candidates();
+        self.refuse_non_file()?;
         let found = tried.iter().find(|p| p.is_file()).cloned();
         let shown: Vec<_> = tried.iter().map(|p| p.display().to_string()).collect();
         found.with_context(|| format!("plan not found: looked for {}", shown.join(" and ")))
@@ -266,6 +279,11 @@ impl MatchConfig {
             }
         }
         let plan = cli.plan.as_ref().map(PlanRef::find).transpose()?;
+        if let Some(PitchRef::File(path)) = &cli.pitch
+            && std::fs::symlink_metadata(path).is_ok()
+        {
+            crate::assets::regular_file(path)?;
+        }
         if let Some(PitchRef::File(path)) = &cli.pitch
             && !path.is_file()
         {

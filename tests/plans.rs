@@ -201,8 +201,15 @@ fn broken_plans_fail_with_their_message_and_position() {
 
 #[test]
 fn a_plan_over_the_size_limit_is_refused_without_reading_it_all() {
-    // /dev/zero never ends: reading it whole would exhaust memory.
+    // /dev/zero never ends: reading it whole would exhaust memory. It is
+    // no regular file, so it is not read at all.
     let err = plan::load(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(err.contains("is not a regular file (a device)"), "{err}");
+    // A regular file over the limit is refused unread.
+    let path = std::env::temp_dir().join(format!("crab-big-plan-{}.ron", std::process::id()));
+    std::fs::write(&path, "x".repeat((1 << 20) + 1)).expect("write");
+    let err = plan::load(&path).unwrap_err().to_string();
+    std::fs::remove_file(&path).expect("remove");
     assert!(
         err.contains("longer than the 1048576 bytes allowed"),
         "{err}"

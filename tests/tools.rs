@@ -95,24 +95,24 @@ fn send_gives_up_after_the_timeout() {
     assert_eq!(o.status.code(), Some(2));
 }
 
-#[test]
-fn shell_sends_typed_instructions_and_shows_acks() {
-    let robot = Robot::start("1");
+/// `crab shell` to robot 1 on `device`, with `input` piped in.
+fn shell(device: &str, input: &[u8]) -> std::process::Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
-        .args(["shell", "--device", &robot.1, "--robot", "1"])
+        .args(["shell", "--device", device, "--robot", "1"])
         .env("HOME", std::env::temp_dir())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"help\nSTRAT 5\nspin 90deg\nquit\n")
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn shell_sends_typed_instructions_and_shows_acks() {
+    let robot = Robot::start("1");
+    let o = shell(&robot.1, b"help\nSTRAT 5\nspin 90deg\nquit\n");
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success());
     assert!(
@@ -122,6 +122,23 @@ fn shell_sends_typed_instructions_and_shows_acks() {
     assert!(out.contains("did you mean STRAIT"), "{out}");
     assert!(out.contains("sent SPIN 5400 (packet "), "{out}");
     assert!(out.contains("acknowledged in "), "{out}");
+}
+
+#[test]
+fn shell_reports_a_line_that_is_not_utf8_skips_it_and_carries_on() {
+    // The hostile-input pass: `printf 'WAIT 1\n\xff\xfe\nWAIT 2\n' | crab shell`
+    // stopped at the bad line and exited 0 without sending WAIT 2.
+    let robot = Robot::start("1");
+    let o = shell(&robot.1, b"WAIT 1\n\xff\xfe\nWAIT 2\n");
+    let out = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("line 2: not UTF-8 text (byte 1 of the line); skipped"),
+        "{err}"
+    );
+    assert!(out.contains("sent WAIT 1 "), "{out}");
+    assert!(out.contains("sent WAIT 2 "), "{out}");
 }
 
 /// A fake RF stick on a pty that answers AT commands; `refuse` is a command

@@ -22,13 +22,15 @@ pub struct CheckArgs {
 pub fn check(args: &CheckArgs) -> Result<ExitCode> {
     let mut failed = false;
     for plan in &args.plans {
-        let tried = plan.candidates();
-        let Some(path) = tried.iter().find(|p| p.is_file()) else {
-            eprintln!("{}: no such plan file", tried[0].display());
-            failed = true;
-            continue;
+        let path = match find(plan) {
+            Ok(path) => path,
+            Err(e) => {
+                eprintln!("{e:#}");
+                failed = true;
+                continue;
+            }
         };
-        match crate::plan::load(path) {
+        match crate::plan::load(&path) {
             Ok((compiled, warnings)) => {
                 for w in &warnings {
                     println!("{w}");
@@ -71,6 +73,7 @@ pub fn check(args: &CheckArgs) -> Result<ExitCode> {
 
 /// Find a plan file from its name or path.
 fn find(plan: &PlanRef) -> Result<PathBuf> {
+    plan.refuse_non_file()?;
     let tried = plan.candidates();
     match tried.iter().find(|p| p.is_file()) {
         Some(p) => Ok(p.clone()),

@@ -219,11 +219,39 @@ pub fn shell(args: &ShellArgs) -> Result<ExitCode> {
         );
     }
     let prompt = format!("{robot}> ");
+    // Piped input is read as bytes, so a line that is not UTF-8 is
+    // reported and skipped, and the lines after it still run.
+    let mut piped = (!interactive).then(|| std::io::BufRead::split(std::io::stdin().lock(), b'\n'));
+    let mut number = 0usize;
     loop {
-        let line = match editor.readline(if interactive { prompt.as_str() } else { "" }) {
-            Ok(line) => line,
-            Err(rustyline::error::ReadlineError::Interrupted) => continue,
-            Err(_) => break,
+        number += 1;
+        let line = if let Some(lines) = piped.as_mut() {
+            match lines.next() {
+                Some(Ok(bytes)) => match piped_line(bytes) {
+                    Ok(line) => line,
+                    Err(e) => {
+                        eprintln!("crab shell: line {number}: {e}; skipped");
+                        continue;
+                    }
+                },
+                Some(Err(e)) => {
+                    eprintln!("crab shell: reading line {number}: {e}");
+                    break;
+                }
+                None => break,
+            }
+        } else {
+            match editor.readline(prompt.as_str()) {
+                Ok(line) => line,
+                Err(rustyline::error::ReadlineError::Interrupted) => continue,
+                Err(rustyline::error::ReadlineError::Io(e))
+                    if e.kind() == std::io::ErrorKind::InvalidData =>
+                {
+                    eprintln!("crab shell: not UTF-8 text ({e}); skipped");
+                    continue;
+                }
+                Err(_) => break,
+            }
         };
         let _ = editor.add_history_entry(line.as_str());
         match shell_command(&line) {
@@ -243,6 +271,19 @@ pub fn shell(args: &ShellArgs) -> Result<ExitCode> {
     drop(tx);
     let _ = worker.join();
     Ok(ExitCode::SUCCESS)
+}
+
+/// A piped line's text without its line end, or why it is not text.
+pub fn piped_line(mut bytes: Vec<u8>) -> Result<String, String> {
+    if bytes.last() == Some(&b'\r') {
+        bytes.pop();
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not UTF-8 text (byte {} of the line)",
+            e.utf8_error().valid_up_to() + 1
+        )
+    })
 }
 
 /// How long the shell waits for an outstanding ack after the last line.
@@ -311,6 +352,13 @@ fn stats_line(radio: &Radio) -> String {
 mod tests {
     use super::*;
     use crate::protocol::Instruction;
+
+    #[test]
+    fn a_piped_line_that_is_not_utf8_is_an_error_naming_the_byte() {
+        assert_eq!(piped_line(b"WAIT 1\r".to_vec()), Ok("WAIT 1".to_string()));
+        let e = piped_line(vec![b'W', 0xff, 0xfe]).unwrap_err();
+        assert!(e.contains("byte 2"), "{e}");
+    }
 
     #[test]
     fn shell_lines() {

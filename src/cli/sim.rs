@@ -31,11 +31,13 @@ pub struct SimFlags {
     /// The seed everything random in the simulation draws from.
     #[arg(long, value_name = "S", requires = "sim")]
     pub seed: Option<u64>,
-    /// Play this many times faster than real time.
-    #[arg(long, value_name = "X", requires = "sim")]
+    /// Play this many times faster than real time (0.01 to 100000).
+    #[arg(long, value_name = "X", requires = "sim", allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::SPEED.0, super::ranges::SPEED.1))]
     pub speed: Option<f64>,
-    /// The match's length in minutes, two halves [default: assets/sim.ron's].
-    #[arg(long, value_name = "M", requires = "sim")]
+    /// The match's length in minutes, two halves (0.01 to 600) [default: assets/sim.ron's].
+    #[arg(long, value_name = "M", requires = "sim", allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::MINUTES.0, super::ranges::MINUTES.1))]
     pub minutes: Option<f64>,
     /// What the simulated camera hands over.
     #[arg(long, value_enum, value_name = "MODE", requires = "sim")]
@@ -63,17 +65,20 @@ pub struct SimArgs {
     /// The opponents' plan [default: plans/opponents/basic.ron].
     #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
     pub opponent: Option<PlanRef>,
-    /// Matches to play (match i has seed S + i).
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    /// Matches to play (match i has seed S + i; 1 to 100000).
+    #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
     pub matches: u32,
     /// The first match's seed.
     #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
-    /// Each match's length in minutes, two halves [default: assets/sim.ron's].
-    #[arg(long, value_name = "M")]
+    /// Each match's length in minutes, two halves (0.01 to 600) [default: assets/sim.ron's].
+    #[arg(long, value_name = "M", allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::MINUTES.0, super::ranges::MINUTES.1))]
     pub minutes: Option<f64>,
-    /// Matches played at once [default: the number of cores].
-    #[arg(long, value_name = "J")]
+    /// Matches played at once (1 to 256) [default: the number of cores].
+    #[arg(long, value_name = "J", allow_negative_numbers = true,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(super::ranges::JOBS))]
     pub jobs: Option<usize>,
     /// Write each match's figures (or the drill's) to this JSON file, a list
     /// of one object per match.
@@ -91,11 +96,13 @@ pub struct SimArgs {
     /// Run a drill instead of matches.
     #[arg(long, value_enum)]
     pub drill: Option<Drill>,
-    /// Shots of the shots drill.
-    #[arg(long, value_name = "N", default_value_t = 50)]
+    /// Shots of the shots drill (1 to 100000).
+    #[arg(long, value_name = "N", default_value_t = 50, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
     pub shots: u32,
-    /// Balls of the grab drill.
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    /// Balls of the grab drill (1 to 100000).
+    #[arg(long, value_name = "N", default_value_t = 20, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
     pub trials: u32,
     /// The pitch: 0, 1 or a path.
     #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]

@@ -15,6 +15,8 @@ use serde::{Deserialize, Serialize};
 use super::geometry::Homography;
 use crate::assets::AssetError as WorldError;
 
+/// The widest Gaussian blur kernel a pitch may ask for, pixels.
+pub const MAX_BLUR: i32 = 31;
 /// The built-in pitches' text, by number.
 pub const BUILT_IN: [(&str, &str); 2] = [
     (
@@ -176,6 +178,8 @@ impl Pitch {
     }
 
     /// Parse and check pitch text; `origin` names it in errors.
+    ///
+    /// `vision.blur` must be odd and at most [`MAX_BLUR`].
     pub fn parse(text: &str, origin: &str) -> Result<Pitch, WorldError> {
         let spec: PitchSpec = crate::assets::parse_ron(text, origin)?;
         let invalid = |field: &'static str, reason: String| WorldError::Invalid {
@@ -207,6 +211,15 @@ impl Pitch {
             return Err(invalid(
                 "camera.plate_height",
                 "must be between 0 and the camera height".into(),
+            ));
+        }
+        // An odd kernel of at most 31 px: 7 is the spec's, and a wider one
+        // costs seconds a frame and blurs the corner dots away.
+        let blur = spec.vision.blur;
+        if !(1..=MAX_BLUR).contains(&blur) || blur % 2 == 0 {
+            return Err(invalid(
+                "vision.blur",
+                format!("must be an odd kernel from 1 to {MAX_BLUR} px, not {blur}"),
             ));
         }
         if spec.crop.len() < 3 {

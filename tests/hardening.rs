@@ -1,0 +1,172 @@
+//! The hostile-input pass's findings, each reproduced as it was reported, with the behaviour that replaces it.
+
+use std::process::{Command, Output};
+
+fn crab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(args)
+        .output()
+        .expect("run crab")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn a_tiny_or_negative_speed_is_a_range_error_before_anything_runs() {
+    // Was: exit 101, "cannot convert float seconds to Duration".
+    for speed in ["1e-300", "1e-15", "-1", "NaN"] {
+        let o = crab(&[
+            "--plan",
+            "game",
+            "--sim",
+            "--no-console",
+            "--speed",
+            speed,
+            "--minutes",
+            "0.01",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "--speed {speed}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("give a number from 0.01 to 100000"),
+            "--speed {speed}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn four_billion_matches_are_refused_with_the_range_not_an_allocation() {
+    // Was: an abort allocating 378 GB.
+    let o = crab(&[
+        "sim",
+        "--plan",
+        "game",
+        "--matches",
+        "4294967295",
+        "--minutes",
+        "1e-9",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("1..=100000"), "{err}");
+    let o = crab(&["sim", "--plan", "game", "--minutes", "1e-9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("from 0.01 to 600"), "{}", stderr(&o));
+    for flag in ["--trials", "--shots", "--jobs"] {
+        let o = crab(&["sim", "--plan", "game", flag, "0"]);
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+    }
+}
+
+#[test]
+fn a_fifo_a_device_a_directory_or_a_symlink_loop_is_named_for_what_it_is() {
+    let dir = std::env::temp_dir().join(format!("crab-hardening-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let fifo = dir.join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo")
+            .success()
+    );
+    let (a, b) = (dir.join("loop-a"), dir.join("loop-b"));
+    std::os::unix::fs::symlink(&b, &a).expect("symlink");
+    std::os::unix::fs::symlink(&a, &b).expect("symlink");
+    let fifo = fifo.to_str().expect("utf-8");
+    let cases = [
+        (
+            vec!["--plan", "game", "--sim", "--no-console", "--pitch", fifo],
+            "is not a regular file (a FIFO)",
+        ),
+        (
+            vec!["--plan", fifo, "--sim"],
+            "is not a regular file (a FIFO)",
+        ),
+        (
+            vec!["--plan", "/dev/zero", "--sim"],
+            "is not a regular file (a device)",
+        ),
+        (
+            vec!["--plan", dir.to_str().expect("utf-8"), "--sim"],
+            "is a directory",
+        ),
+        (
+            vec!["--plan", a.to_str().expect("utf-8"), "--sim"],
+            "symbolic links",
+        ),
+        (
+            vec!["check", "/dev/zero"],
+            "is not a regular file (a device)",
+        ),
+        (
+            vec!["sim", "--plan", "game", "--sim-file", "/dev/zero"],
+            "is not a regular file (a device)",
+        ),
+    ];
+    for (args, want) in cases {
+        // A FIFO used to hang the run: a timeout turns a hang into a failure.
+        let o = Command::new("timeout")
+            .arg("20")
+            .arg(env!("CARGO_BIN_EXE_crab"))
+            .args(&args)
+            .output()
+            .expect("run crab");
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("not found"), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
+
+#[test]
+fn a_pitch_asking_for_a_huge_blur_is_refused_with_the_range() {
+    // Was: `crab vision` ran for over a minute and grew to 843 MB.
+    let dir = std::env::temp_dir().join(format!("crab-blur-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let pitch = std::fs::read_to_string("assets/pitches/pitch0.ron").expect("pitch0");
+    assert!(pitch.contains("blur: 3"), "the shipped pitch sets blur: 3");
+    let path = dir.join("pitch.ron");
+    std::fs::write(&path, pitch.replace("blur: 3", "blur: 100001")).expect("write");
+    let o = crab(&[
+        "--plan",
+        "game",
+        "--sim",
+        "--no-console",
+        "--minutes",
+        "0.01",
+        "--pitch",
+        path.to_str().expect("utf-8"),
+    ]);
+    let err = stderr(&o);
+    std::fs::remove_dir_all(&dir).expect("clean up");
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("vision.blur: must be an odd kernel from 1 to 31 px, not 100001"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_plan_with_a_bom_or_cr_line_ends_reads_as_the_same_plan() {
+    // Was: a bare "Expected opening (".
+    let dir = std::env::temp_dir().join(format!("crab-bom-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let plan = std::fs::read_to_string("plans/opponents/rush.ron").expect("rush");
+    let plan = plan.replace(
+        "../common.ron",
+        &format!("{}/plans/common.ron", env!("CARGO_MANIFEST_DIR")),
+    );
+    let bom = dir.join("bom.ron");
+    std::fs::write(&bom, format!("\u{feff}{plan}")).expect("write");
+    let cr = dir.join("cr.ron");
+    std::fs::write(&cr, plan.replace('\n', "\r")).expect("write");
+    for path in [&bom, &cr] {
+        let o = crab(&["check", path.to_str().expect("utf-8")]);
+        assert!(o.status.success(), "{}: {}", path.display(), stderr(&o));
+    }
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
