@@ -170,3 +170,32 @@ fn a_plan_with_a_bom_or_cr_line_ends_reads_as_the_same_plan() {
     }
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
+
+#[test]
+fn packet_decode_of_a_line_that_is_not_utf8_is_an_invalid_line() {
+    // Was: exit 2 with the argument parser's message; the docs promise 1.
+    use std::os::unix::ffi::OsStrExt as _;
+    let o = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["packet", "decode"])
+        .arg(std::ffi::OsStr::from_bytes(b"\xff\xfe"))
+        .output()
+        .expect("run crab");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("invalid line: bad character 0xff at offset 0"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_negative_time_in_a_plan_is_refused_where_it_is_written() {
+    // Was: `crab check` accepted `replan_limit: S(-4.0)`.
+    let o = crab(&["check", "tests/plans/invalid/negative_time.ron"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("negative_time.ron:6:9: param `replan_limit` is a negative time (-4)"),
+        "{}",
+        stderr(&o)
+    );
+}

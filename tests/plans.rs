@@ -93,7 +93,7 @@ fn the_seed_plan_follows_figure_3() {
 
 /// Each broken plan, the file and position of its error and words from its
 /// message (the file is the plan's own unless it names another).
-const INVALID: [(&str, &str, &str); 16] = [
+const INVALID: [(&str, &str, &str); 18] = [
     ("syntax_error", "8:9", "Expected comma"),
     ("unknown_action", "29:42", "did you mean `Wiggle`?"),
     (
@@ -135,6 +135,16 @@ const INVALID: [(&str, &str, &str); 16] = [
         "interrupt_missing_param",
         "6:16",
         "interrupt 1: BallWithin needs param `close_by`",
+    ),
+    (
+        "negative_time",
+        "6:9",
+        "param `replan_limit` is a negative time (-4); give 0 or more",
+    ),
+    (
+        "negative_argument",
+        "11:57",
+        "GoToStaticBall argument `catch_distance` is a negative length (-150); give 0 or more",
     ),
     (
         "action_argument_unit",

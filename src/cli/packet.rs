@@ -58,7 +58,7 @@ pub struct DecodeArgs {
     /// The line (a trailing CR LF or LF is ignored), or `-` to read lines
     /// from standard input.
     #[arg(value_name = "LINE", allow_hyphen_values = true)]
-    pub line: String,
+    pub line: std::ffi::OsString,
     /// Print one JSON object (a line each when reading standard input).
     #[arg(long)]
     pub json: bool,
@@ -94,7 +94,10 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
         }
         PacketCommand::Explain(args) => super::explain::run(args),
         PacketCommand::Decode(args) => {
-            match report::describe(lines::strip_terminator(args.line.as_bytes())) {
+            // Bytes, not text: a line that is not UTF-8 is an invalid line
+            // (exit 1), not a command-line error.
+            let bytes = std::os::unix::ffi::OsStrExt::as_bytes(args.line.as_os_str());
+            match report::describe(lines::strip_terminator(bytes)) {
                 Ok(r) => {
                     print_report(&r, args.json)?;
                     Ok(ExitCode::SUCCESS)

@@ -184,6 +184,9 @@ pub fn compile_files(
                     format!("param `{name}` is not a number"),
                 ));
             }
+            if let Some(why) = super::resolve::negative(kind, value) {
+                return Err(ctx.error(file, f.spans.params[name], format!("param `{name}` {why}")));
+            }
             ctx.params.insert(name.as_str(), (kind, value, file));
         }
     }

@@ -23,6 +23,18 @@ pub fn kind_of(q: Quantity) -> (Kind, f64) {
     }
 }
 
+/// Why a value of `kind` cannot be used, if it cannot: a length, time or
+/// speed below zero means nothing (zero can: it turns a trigger off).
+pub fn negative(kind: Kind, v: f64) -> Option<String> {
+    let what = match kind {
+        Kind::Length => "length",
+        Kind::Time => "time",
+        Kind::Speed => "speed",
+        _ => return None,
+    };
+    (v < 0.0).then(|| format!("is a negative {what} ({v}); give 0 or more"))
+}
+
 /// An entry of the merged plan with the file it came from.
 pub struct From<'a, T> {
     /// The entry.
@@ -109,6 +121,9 @@ impl Ctx<'_> {
                 }
                 if !v.is_finite() {
                     return Err(self.error(file, at, format!("{user}: not a number")));
+                }
+                if let Some(why) = negative(k, v) {
+                    return Err(self.error(file, at, format!("{user} {why}")));
                 }
                 Ok(v)
             }
