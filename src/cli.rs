@@ -279,18 +279,16 @@ impl MatchConfig {
             }
         }
         let plan = cli.plan.as_ref().map(PlanRef::find).transpose()?;
-        if let Some(PitchRef::File(path)) = &cli.pitch
-            && std::fs::symlink_metadata(path).is_ok()
-        {
-            crate::assets::regular_file(path)?;
-        }
-        if let Some(PitchRef::File(path)) = &cli.pitch
-            && !path.is_file()
-        {
-            bail!(
-                "pitch file {} not found; use --pitch 0 or 1 for the built-in pitches",
-                path.display()
-            );
+        if let Some(PitchRef::File(path)) = &cli.pitch {
+            // There but no file: say what it is; not there: say so.
+            if std::fs::symlink_metadata(path).is_ok() {
+                crate::assets::regular_file(path)?;
+            } else {
+                bail!(
+                    "pitch file {} not found; use --pitch 0 or 1 for the built-in pitches",
+                    path.display()
+                );
+            }
         }
         Ok(MatchConfig {
             defender: cli.defender.clone(),

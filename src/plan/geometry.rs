@@ -51,19 +51,24 @@ pub struct CatchPlan {
 /// one for each catch-point and each direction of movement, only two end
 /// facing the ball; the smaller of those two is taken).
 pub fn choose_catch(robot: DVec2, heading: f64, ball: DVec2, distance: f64) -> Option<CatchPlan> {
-    choose_catch_where(robot, heading, ball, distance, |_| true)
+    best_catch(
+        catch_points(robot, ball, distance)?,
+        robot,
+        heading,
+        ball,
+        |_| true,
+    )
 }
 
-/// [`choose_catch`] among the catch-points for which `fits` holds (`None`
-/// also when neither does).
-pub fn choose_catch_where(
+/// [`choose_catch`]'s choice among `points` (from [`catch_points`]), of
+/// those for which `fits` holds (`None` when neither does).
+pub fn best_catch(
+    points: [DVec2; 2],
     robot: DVec2,
     heading: f64,
     ball: DVec2,
-    distance: f64,
     fits: impl Fn(DVec2) -> bool,
 ) -> Option<CatchPlan> {
-    let points = catch_points(robot, ball, distance)?;
     points
         .into_iter()
         .filter(|&p| fits(p))
@@ -198,15 +203,28 @@ pub fn wiggle(robot: DVec2, heading: f64, point: DVec2, amplitude: f64, phase: b
 /// path crosses the robot's line of movement), or level with the ball when
 /// it does not cross.
 pub fn intercept(robot: DVec2, heading: f64, ball: DVec2, velocity: DVec2) -> f64 {
+    match path_crossing(robot, heading, ball, velocity) {
+        Some((t, mm)) if t >= 0.0 => mm,
+        _ => (ball - robot).dot(right_of(heading)),
+    }
+}
+
+/// Where the ball's path (`ball + velocity t`, at any `t`) crosses the
+/// robot's line of movement: `(t, mm)`, the seconds until (negative: since)
+/// and the sideways move to there; `None` when the path runs along it.
+pub fn path_crossing(
+    robot: DVec2,
+    heading: f64,
+    ball: DVec2,
+    velocity: DVec2,
+) -> Option<(f64, f64)> {
     let (r, f) = (right_of(heading), unit(heading));
     // Ball path in the robot's frame: forward distance falls to 0 at the crossing.
     let (ahead, closing) = ((ball - robot).dot(f), velocity.dot(f));
-    let at = if closing.abs() > 1e-9 && -ahead / closing >= 0.0 {
-        ball + velocity * (-ahead / closing)
-    } else {
-        ball
-    };
-    (at - robot).dot(r)
+    (closing.abs() > 1e-9).then(|| {
+        let t = -ahead / closing;
+        (t, (ball + velocity * t - robot).dot(r))
+    })
 }
 
 /// The pass direction: of `rays` one-degree rays spread evenly over 180

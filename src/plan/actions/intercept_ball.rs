@@ -4,7 +4,7 @@ use glam::DVec2;
 
 use super::motion::go_to_pose;
 use super::{Action, Args, Memory, Order, Situation, Timing, spin, strait};
-use crate::plan::geometry::right_of;
+use crate::plan::geometry::{path_crossing, right_of};
 use crate::world::geometry::wrap_angle;
 
 /// The spec's section 7.3.2 improvement: a defender far from its defending
@@ -43,9 +43,8 @@ impl Action for InterceptBall {
         let face = (-v).y.atan2(-v.x);
         // Without a turn: where the ball's path crosses the robot's sideways
         // line, if the ball has not passed it and the robot gets there first.
-        let right = right_of(s.me.heading);
-        if let Some((t, mm)) = crossing(ball, v, s.me.at, right) {
-            let point = s.me.at + right * mm;
+        if let Some((t, mm)) = path_crossing(s.me.at, s.me.heading, ball, v) {
+            let point = s.me.at + right_of(s.me.heading) * mm;
             if t > 0.0 && point.x >= line && mm.abs() / REACH_SPEED <= t + SLACK {
                 memory.target = Some(point);
                 return Order {
@@ -99,20 +98,6 @@ const TURN_PREFERENCE: f64 = 0.35;
 /// How much later than the ball the robot may arrive and still try, s (the
 /// ball slows as it rolls).
 const SLACK: f64 = 0.3;
-
-/// Where the ray `ball + v t` (t in seconds) meets the line `at + right m`:
-/// `(t, m)`, or `None` when they are parallel.
-fn crossing(ball: DVec2, v: DVec2, at: DVec2, right: DVec2) -> Option<(f64, f64)> {
-    // ball + v t = at + right m  =>  v t - right m = at - ball.
-    let det = v.x * (-right.y) - v.y * (-right.x);
-    if det.abs() < 1e-9 * v.length() {
-        return None;
-    }
-    let d = at - ball;
-    let t = (d.x * (-right.y) - d.y * (-right.x)) / det;
-    let m = (v.x * d.y - v.y * d.x) / det;
-    Some((t, m))
-}
 
 #[cfg(test)]
 mod tests {

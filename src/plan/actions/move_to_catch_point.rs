@@ -4,7 +4,7 @@ use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
 use super::{
     Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, spin,
 };
-use crate::plan::geometry::{catch_points, choose_catch, choose_catch_where};
+use crate::plan::geometry::{best_catch, catch_points};
 
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
@@ -69,6 +69,13 @@ fn step_off_wall(s: &Situation) -> Option<f64> {
     })
 }
 
+/// A sideways move of `mm`, watched by replanning as the target;
+/// grabbers opened first when closed.
+fn sideways(s: &Situation, mm: f64, timing: &Timing, memory: &mut Memory) -> Order {
+    memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
+    opening_first(s, super::moving(mm, timing), timing)
+}
+
 /// How far from the robot's centre a turn sweeps with its grabbers open,
 /// with the ball's radius and a margin, mm (the open arms' tips are about
 /// 270 mm out).
@@ -86,8 +93,7 @@ fn step_clear(
     let away = if lateral > 0.0 { -1.0 } else { 1.0 };
     let needed = (TURN_SWEEP * TURN_SWEEP - ahead * ahead).max(0.0).sqrt();
     let mm = keep_off_walls(s, away * (needed - lateral.abs()).max(SMALLEST_STEP));
-    memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-    opening_first(s, super::moving(mm, timing), timing)
+    sideways(s, mm, timing, memory)
 }
 
 /// The shortest step [`step_clear`] takes, mm.
@@ -136,8 +142,7 @@ impl Action for MoveToCatchPoint {
             && s.wall_distance(s.me.at) < WALL_CLEAR + 40.0
             && let Some(mm) = step_off_wall(s)
         {
-            memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-            return opening_first(s, super::moving(mm, timing), timing);
+            return sideways(s, mm, timing, memory);
         }
         order
     }
@@ -145,107 +150,92 @@ impl Action for MoveToCatchPoint {
 
 /// [`MoveToCatchPoint`]'s order, before the walls are checked.
 fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
-    {
-        let ball = s.ball_or_their_goal();
-        let d = ball - s.me.at;
-        let ahead = d.dot(unit(s.me.heading));
-        let lateral = d.dot(right_of(s.me.heading));
-        let in_band = (ahead - args[CATCH_DISTANCE]).abs() <= args[CATCH_BAND];
-        let slide = keep_off_walls(s, lateral);
-        if in_band && slide.abs() < SMALLEST_MOVE && lateral.abs() >= SMALLEST_MOVE {
-            // The slide runs into a wall: off it first, then judge again.
-            if let Some(mm) = step_off_wall(s) {
-                memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-                return opening_first(s, super::moving(mm, timing), timing);
-            }
+    let ball = s.ball_or_their_goal();
+    let d = ball - s.me.at;
+    let ahead = d.dot(unit(s.me.heading));
+    let lateral = d.dot(right_of(s.me.heading));
+    let in_band = (ahead - args[CATCH_DISTANCE]).abs() <= args[CATCH_BAND];
+    let slide = keep_off_walls(s, lateral);
+    if in_band && slide.abs() < SMALLEST_MOVE && lateral.abs() >= SMALLEST_MOVE {
+        // The slide runs into a wall: off it first, then judge again.
+        if let Some(mm) = step_off_wall(s) {
+            return sideways(s, mm, timing, memory);
         }
-        if in_band {
-            // Slide until the ball is straight ahead (not into a wall).
-            let lateral = slide;
-            let point = s.me.at + right_of(s.me.heading) * lateral;
-            memory.target = Some(point);
-            memory.catch_point = None;
-            return slide_in(
-                s,
-                point,
-                s.me.heading,
-                args[SLOW_DISTANCE],
-                args[SLOW_SPEED],
-                timing,
-            );
-        }
-        // The tangent catch-point from where the robot is now.
-        if catch_points(s.me.at, ball, args[CATCH_DISTANCE]).is_some()
-            && choose_catch_where(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE], |p| {
-                s.wall_distance(p) >= WALL_CLEAR
-            })
-            .is_none()
-        {
-            // Both tangent catch-points lie too near a wall (the ball is at
-            // one): catch it from the pitch's side, facing the wall.
-            let point = ball + s.off_wall(ball) * args[CATCH_DISTANCE];
-            let face = (ball - point).y.atan2((ball - point).x);
-            memory.target = Some(point);
-            memory.catch_point = None;
-            return slide_in(
-                s,
-                point,
-                face,
-                args[SLOW_DISTANCE],
-                args[SLOW_SPEED],
-                timing,
-            );
-        }
-        let Some(plan) =
-            choose_catch_where(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE], |p| {
-                s.wall_distance(p) >= WALL_CLEAR
-            })
-            .or_else(|| choose_catch(s.me.at, s.me.heading, ball, args[CATCH_DISTANCE]))
-        else {
-            // Inside the catch circle: step aside, away from the ball.
-            return step_clear(s, ahead, lateral, timing, memory);
-        };
-        let face = plan.heading;
-        let turn = wrap_angle(face - s.me.heading);
-        // A robot against a wall cannot turn: its corners catch. Step off.
-        if s.wall_distance(s.me.at) < WALL_CLEAR
-            && turn.abs() > 2.0 * SMALLEST_TURN
-            && let Some(mm) = step_off_wall(s)
-        {
-            memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-            return opening_first(s, super::moving(mm, timing), timing);
-        }
-        // Facing about right already, far to the side and clear of the
-        // ball: slide part of the way, the rest judged nearer.
-        if turn.abs() < 2.0 * SMALLEST_TURN && lateral.abs() > PART_SLIDE && ahead > CLEAR_AHEAD {
-            let part = keep_off_walls(s, lateral - lateral.signum() * PART_SLIDE);
-            let point = s.me.at + right_of(s.me.heading) * part;
-            memory.target = Some(point);
-            return opening_first(s, super::moving(part, timing), timing);
-        }
-        if turn.abs() < SMALLEST_TURN {
-            // On the tangent already but not in the band (the firmware
-            // cannot turn this little): slide if the ball clears, else
-            // step aside and come again.
-            let mm = if ahead >= CLEAR_AHEAD {
-                keep_off_walls(s, lateral)
-            } else {
-                -lateral.signum() * args[CATCH_DISTANCE]
-            };
-            memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
-            return opening_first(s, super::moving(mm, timing), timing);
-        }
-        // A turn this near the ball would swing the open arms into it.
-        if d.length() < TURN_SWEEP {
-            return step_clear(s, ahead, lateral, timing, memory);
-        }
-        memory.face = Some(face);
-        let order = Order {
-            instructions: vec![spin(turn)],
-            delay: timing.turn_delay(turn),
-        };
-        opening_first(s, order, timing)
     }
+    if in_band {
+        // Slide until the ball is straight ahead (not into a wall).
+        let lateral = slide;
+        let point = s.me.at + right_of(s.me.heading) * lateral;
+        memory.target = Some(point);
+        memory.catch_point = None;
+        return slide_in(
+            s,
+            point,
+            s.me.heading,
+            args[SLOW_DISTANCE],
+            args[SLOW_SPEED],
+            timing,
+        );
+    }
+    // The tangent catch-point from where the robot is now, kept off the walls.
+    let Some(points) = catch_points(s.me.at, ball, args[CATCH_DISTANCE]) else {
+        // Inside the catch circle: step aside, away from the ball.
+        return step_clear(s, ahead, lateral, timing, memory);
+    };
+    let Some(plan) = best_catch(points, s.me.at, s.me.heading, ball, |p| {
+        s.wall_distance(p) >= WALL_CLEAR
+    }) else {
+        // Both lie too near a wall (the ball is at one): catch it from the
+        // pitch's side, facing the wall.
+        let point = ball + s.off_wall(ball) * args[CATCH_DISTANCE];
+        let face = (ball - point).y.atan2((ball - point).x);
+        memory.target = Some(point);
+        memory.catch_point = None;
+        return slide_in(
+            s,
+            point,
+            face,
+            args[SLOW_DISTANCE],
+            args[SLOW_SPEED],
+            timing,
+        );
+    };
+    let face = plan.heading;
+    let turn = wrap_angle(face - s.me.heading);
+    // A robot against a wall cannot turn: its corners catch. Step off.
+    if s.wall_distance(s.me.at) < WALL_CLEAR
+        && turn.abs() > 2.0 * SMALLEST_TURN
+        && let Some(mm) = step_off_wall(s)
+    {
+        return sideways(s, mm, timing, memory);
+    }
+    // Facing about right already, far to the side and clear of the
+    // ball: slide part of the way, the rest judged nearer.
+    if turn.abs() < 2.0 * SMALLEST_TURN && lateral.abs() > PART_SLIDE && ahead > CLEAR_AHEAD {
+        let part = keep_off_walls(s, lateral - lateral.signum() * PART_SLIDE);
+        return sideways(s, part, timing, memory);
+    }
+    if turn.abs() < SMALLEST_TURN {
+        // On the tangent already but not in the band (the firmware
+        // cannot turn this little): slide if the ball clears, else
+        // step aside and come again.
+        let mm = if ahead >= CLEAR_AHEAD {
+            keep_off_walls(s, lateral)
+        } else {
+            -lateral.signum() * args[CATCH_DISTANCE]
+        };
+        return sideways(s, mm, timing, memory);
+    }
+    // A turn this near the ball would swing the open arms into it.
+    if d.length() < TURN_SWEEP {
+        return step_clear(s, ahead, lateral, timing, memory);
+    }
+    memory.face = Some(face);
+    let order = Order {
+        instructions: vec![spin(turn)],
+        delay: timing.turn_delay(turn),
+    };
+    opening_first(s, order, timing)
 }
 
 #[cfg(test)]
