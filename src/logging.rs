@@ -117,6 +117,62 @@ impl<W: Write> Write for Tint<W> {
     }
 }
 
+/// Rate limits one repeated warning: the first time it is said at once,
+/// later times at most once every `every` seconds, with the count of the
+/// ones held back in between. Time is whatever clock the caller keeps, in
+/// seconds, so tests drive it by hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Throttle {
+    every: f64,
+    last: Option<f64>,
+    held: u64,
+}
+
+/// What [`Throttle::note`] says to do with one occurrence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Say {
+    /// Log it: the first occurrence.
+    First,
+    /// Log it, with how many more happened since the last line.
+    Again {
+        /// Occurrences held back since the last line, this one included.
+        times: u64,
+    },
+    /// Hold it back.
+    Quiet,
+}
+
+impl Throttle {
+    /// A throttle saying one line every `every` seconds at most.
+    pub const fn new(every: f64) -> Throttle {
+        Throttle {
+            every,
+            last: None,
+            held: 0,
+        }
+    }
+
+    /// One occurrence at `now`.
+    pub fn note(&mut self, now: f64) -> Say {
+        match self.last {
+            None => {
+                self.last = Some(now);
+                Say::First
+            }
+            Some(last) if now - last >= self.every => {
+                let times = self.held + 1;
+                self.last = Some(now);
+                self.held = 0;
+                Say::Again { times }
+            }
+            Some(_) => {
+                self.held += 1;
+                Say::Quiet
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,5 +199,17 @@ mod tests {
         let mut out = Vec::new();
         Tint::new(&mut out, false).write_all(b"one\n").unwrap();
         assert_eq!(out, b"one\n");
+    }
+
+    #[test]
+    fn a_throttle_says_once_then_a_count_every_few_seconds() {
+        let mut t = Throttle::new(5.0);
+        assert_eq!(t.note(0.0), Say::First);
+        for i in 1..100 {
+            assert_eq!(t.note(f64::from(i) * 0.04), Say::Quiet);
+        }
+        assert_eq!(t.note(5.0), Say::Again { times: 100 });
+        assert_eq!(t.note(5.1), Say::Quiet);
+        assert_eq!(t.note(30.0), Say::Again { times: 2 });
     }
 }

@@ -4,6 +4,8 @@
 //! - [`control`]: what a request may ask for, and when it is allowed;
 //! - [`snapshot`]: the state the page is sent, built from the world;
 //! - [`server`]: the HTTP and WebSocket server (axum, its own thread);
+//! - [`listen`]: its accept loop: timeouts, and a cap on connections;
+//! - [`limits`]: those limits, and the WebSocket heartbeat;
 //! - [`camera`]: the camera view, with overlays or one colour's mask;
 //! - [`plugin`]: the ECS side: publish snapshots, apply requests.
 //!
@@ -12,6 +14,8 @@
 
 pub mod camera;
 pub mod control;
+pub mod limits;
+pub mod listen;
 pub mod plugin;
 pub mod server;
 pub mod snapshot;
@@ -29,6 +33,8 @@ pub struct ConsoleConfig {
     pub token: Option<String>,
     /// The pitch file colour calibration saves to, if any.
     pub pitch_file: Option<std::path::PathBuf>,
+    /// Timeouts and the connection cap.
+    pub limits: limits::Limits,
 }
 
 /// The default address: loopback only.
@@ -71,6 +77,7 @@ impl ConsoleConfig {
             addr,
             token,
             pitch_file: None,
+            limits: limits::Limits::default(),
         })
     }
 }

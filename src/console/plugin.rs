@@ -58,6 +58,7 @@ impl Console {
             requests: tx,
             token: config.token.clone(),
             camera: camera.clone(),
+            limits: config.limits,
         };
         let addr = server::spawn(listener, shared).map_err(bind)?;
         Ok(Console {

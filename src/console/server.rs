@@ -16,6 +16,9 @@
 //!
 //! With a token, every request must carry it, as `Authorization: Bearer
 //! TOKEN` or `?token=TOKEN` (the page passes it on); without it, 401.
+//!
+//! Connections are accepted by [`super::listen`], under the timeouts and
+//! the cap of [`super::limits`].
 
 use std::net::SocketAddr;
 use std::sync::{Arc, RwLock};
@@ -31,6 +34,8 @@ use axum::routing::{get, post};
 use crossbeam_channel::Sender;
 
 use super::control::{self, Control, Request};
+use super::limits::{Beat, Heartbeat, Limits};
+use super::listen::Busy;
 use crate::world::GameState;
 
 /// The page.
@@ -47,6 +52,8 @@ pub struct Shared {
     pub token: Option<String>,
     /// The camera, when vision runs.
     pub camera: Arc<RwLock<Option<super::camera::CameraFeed>>>,
+    /// How long clients may take, and how many there may be.
+    pub limits: Limits,
 }
 
 fn json_error(status: StatusCode, reason: &str) -> Response {
@@ -248,32 +255,69 @@ async fn calibrate(
     }
 }
 
-async fn ws(State(s): State<Shared>, upgrade: WebSocketUpgrade) -> Response {
-    upgrade.on_upgrade(move |socket| stream(socket, s))
+async fn ws(
+    State(s): State<Shared>,
+    busy: Option<axum::Extension<Arc<Busy>>>,
+    upgrade: WebSocketUpgrade,
+) -> Response {
+    let busy = busy.map(|b| b.0);
+    upgrade.on_upgrade(move |socket| stream(socket, s, busy))
 }
 
-/// Send the latest snapshot every 50 ms until the page goes.
-async fn stream(mut socket: WebSocket, s: Shared) {
-    let mut every = tokio::time::interval(Duration::from_millis(50));
+/// Send the latest snapshot every 50 ms until the page goes, pinging it
+/// and dropping it once it has been silent for `ws_patience`. `_busy`
+/// keeps the connection's slot counted while the socket is open.
+async fn stream(mut socket: WebSocket, s: Shared, _busy: Option<Arc<Busy>>) {
+    let start = tokio::time::Instant::now();
+    let mut heart = Heartbeat::new(Duration::ZERO, s.limits.ws_ping, s.limits.ws_patience);
+    let every = Duration::from_millis(50);
+    let mut next_send = Duration::ZERO;
     loop {
-        every.tick().await;
-        let json = s
-            .latest
-            .read()
-            .map(|l| l.0.clone())
-            .unwrap_or_else(|p| p.into_inner().0.clone());
-        if socket
-            .send(Message::Text(json.as_str().to_string().into()))
-            .await
-            .is_err()
-        {
-            return;
+        let now = start.elapsed();
+        if now >= next_send {
+            next_send = now + every;
+            let json = s
+                .latest
+                .read()
+                .map(|l| l.0.clone())
+                .unwrap_or_else(|p| p.into_inner().0.clone());
+            if socket
+                .send(Message::Text(json.as_str().to_string().into()))
+                .await
+                .is_err()
+            {
+                return;
+            }
+        }
+        match heart.poll(start.elapsed()) {
+            Beat::Drop => {
+                tracing::debug!("console: a WebSocket client stopped answering; dropped");
+                return;
+            }
+            Beat::Ping => {
+                if socket
+                    .send(Message::Ping(Default::default()))
+                    .await
+                    .is_err()
+                {
+                    return;
+                }
+            }
+            Beat::Wait => {}
+        }
+        let until = start + next_send.min(heart.next());
+        match tokio::time::timeout_at(until, socket.recv()).await {
+            Err(_) => {}
+            Ok(None | Some(Err(_)) | Some(Ok(Message::Close(_)))) => return,
+            Ok(Some(Ok(_))) => heart.heard(start.elapsed()),
         }
     }
 }
 
-/// The routes, with the token check and a 4 KiB body limit.
+/// The routes, with the token check, a 4 KiB body limit and the body
+/// timeout.
 pub fn router(shared: Shared) -> Router {
+    let body_timeout = tower_http::timeout::RequestBodyTimeoutLayer::new(shared.limits.body);
     Router::new()
         .route("/", get(page))
         .route("/api/state", get(state))
@@ -282,6 +326,7 @@ pub fn router(shared: Shared) -> Router {
         .route("/camera.mjpg", get(camera))
         .route("/api/calibrate/{what}", post(calibrate))
         .layer(DefaultBodyLimit::max(4096))
+        .layer(body_timeout)
         .layer(middleware::from_fn_with_state(shared.clone(), auth))
         .with_state(shared)
 }
@@ -298,12 +343,9 @@ pub fn spawn(listener: std::net::TcpListener, shared: Shared) -> std::io::Result
         .name("console".into())
         .spawn(move || {
             runtime.block_on(async move {
+                let limits = shared.limits;
                 match tokio::net::TcpListener::from_std(listener) {
-                    Ok(l) => {
-                        if let Err(e) = axum::serve(l, router(shared)).await {
-                            tracing::error!("console: {e}");
-                        }
-                    }
+                    Ok(l) => super::listen::serve(l, router(shared), limits).await,
                     Err(e) => tracing::error!("console: {e}"),
                 }
             });
