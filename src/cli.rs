@@ -57,7 +57,7 @@ pub struct Cli {
     pub color: Option<TeamColor>,
 
     /// The plan: a path to a RON file, or a bare name (`game` means `plans/game.ron`).
-    #[arg(short = 'p', long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    #[arg(short = 'p', long, value_name = "PLAN", value_parser = ranges::Clipped(PlanRef::parse))]
     pub plan: Option<PlanRef>,
 
     /// The side our goal is on.
@@ -65,7 +65,7 @@ pub struct Cli {
     pub goal: Option<Side>,
 
     /// The pitch: 0 = room 3.D03, 1 = room 3.D04, or a path to a pitch file.
-    #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
+    #[arg(long, value_name = "0|1|PATH", value_parser = ranges::Clipped(PitchRef::parse))]
     pub pitch: Option<PitchRef>,
 
     /// The camera for vision: 0 or /dev/video0, a video file, an image or a glob of images (looped), or none [default: 0].
@@ -369,7 +369,13 @@ pub fn load_world(path: Option<&Path>) -> Result<crate::world::WorldParams> {
 pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
     let (plan, warnings) = crate::plan::load(path)?;
     for w in warnings {
-        tracing::warn!("{}:{}:{}: {}", path.display(), w.line, w.column, w.message);
+        tracing::warn!(
+            "{}:{}:{}: {}",
+            path.display(),
+            w.line,
+            w.column,
+            crate::suggest::clip_quoted(&w.message)
+        );
     }
     Ok(plan)
 }

@@ -11,7 +11,10 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("crab: {e:#}");
+            eprintln!(
+                "crab: {}",
+                tractor_crab::suggest::clip_quoted(&format!("{e:#}"))
+            );
             ExitCode::from(2)
         }
     }

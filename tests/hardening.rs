@@ -50,7 +50,10 @@ fn four_billion_matches_are_refused_with_the_range_not_an_allocation() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
-    assert!(err.contains("1..=100000"), "{err}");
+    assert!(
+        err.contains("give a whole number from 1 to 100000"),
+        "{err}"
+    );
     let o = crab(&["sim", "--plan", "game", "--minutes", "1e-9"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("from 0.01 to 600"), "{}", stderr(&o));
@@ -198,4 +201,78 @@ fn a_negative_time_in_a_plan_is_refused_where_it_is_written() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn a_huge_chessboard_is_a_range_error_not_an_opencv_abort() {
+    // Was: `std::bad_alloc` from inside OpenCV, and an abort.
+    let o = crab(&[
+        "calibrate",
+        "camera",
+        "--images",
+        "tests/data/chessboard-pitch1/*.png",
+        "--board",
+        "100000x100000",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("2 to 50 inner corners each way"), "{err}");
+}
+
+#[test]
+fn long_names_and_numbers_are_cut_in_errors() {
+    // Was: a 500,000-character goal name echoed whole in a one-line error.
+    let dir = std::env::temp_dir().join(format!("crab-long-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let plan = std::fs::read_to_string("plans/opponents/rush.ron").expect("rush");
+    let plan = plan.replace(
+        "../common.ron",
+        &format!("{}/plans/common.ron", env!("CARGO_MANIFEST_DIR")),
+    );
+    let path = dir.join("long.ron");
+    let name = "G".repeat(500_000);
+    let rule = "(when: Always, goal: \"GetBall\")";
+    assert!(plan.contains(rule));
+    std::fs::write(&path, plan.replace(rule, &rule.replace("GetBall", &name))).expect("write");
+    let o = crab(&["check", path.to_str().expect("utf-8")]);
+    std::fs::remove_dir_all(&dir).expect("clean up");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{}", &err[..err.len().min(300)]);
+    assert!(err.len() < 400, "{} bytes: {}", err.len(), &err[..300]);
+    assert!(err.contains("unknown goal `GGGG"), "{err}");
+    assert!(err.contains("… (500,000 bytes)`"), "{err}");
+    // A 5,000-digit number on the command line.
+    let o = crab(&["sim", "--plan", "game", "--matches", &"9".repeat(5000)]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{}", &err[..err.len().min(300)]);
+    assert!(err.len() < 400 && err.contains("(5,000 bytes)"), "{err}");
+}
+
+#[test]
+fn a_wrongly_sized_frame_says_what_to_do_without_opencv_codes() {
+    use tractor_crab::vision::pipeline::Pipeline;
+    let pitch = tractor_crab::world::Pitch::built_in(0).expect("pitch 0");
+    let mut p = Pipeline::new(&pitch).expect("pipeline");
+    let small = opencv::core::Mat::new_rows_cols_with_default(
+        240,
+        320,
+        opencv::core::CV_8UC3,
+        opencv::core::Scalar::all(0.0),
+    )
+    .expect("mat");
+    let e = p.process(&small).expect_err("wrong size").to_string();
+    assert!(
+        e.contains("a 320x240 frame; the pitch wants 640x480"),
+        "{e}"
+    );
+    assert!(!e.contains("type 16"), "{e}");
+    let grey = opencv::core::Mat::new_rows_cols_with_default(
+        480,
+        640,
+        opencv::core::CV_8UC1,
+        opencv::core::Scalar::all(0.0),
+    )
+    .expect("mat");
+    let e = p.process(&grey).expect_err("grey").to_string();
+    assert!(e.contains("a 1-channel 8-bit frame"), "{e}");
 }

@@ -3,6 +3,7 @@
 //! and over procedural ones.
 
 use std::path::PathBuf;
+use std::time::Duration;
 
 use glam::DVec2;
 use opencv::prelude::*;
@@ -218,7 +219,7 @@ fn a_video_written_with_opencv_reads_back_through_the_video_source() {
     let path = dir.join("clip.avi");
     let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').unwrap();
     let mut writer =
-        VideoWriter::new(&path, fourcc, 25.0, opencv::core::Size::new(640, 480), true).unwrap();
+        VideoWriter::new(&path, fourcc, 10.0, opencv::core::Size::new(640, 480), true).unwrap();
     assert!(writer.is_opened().unwrap());
     for i in 0..5 {
         writer
@@ -229,6 +230,7 @@ fn a_video_written_with_opencv_reads_back_through_the_video_source() {
     let mut source =
         tractor_crab::vision::source::open(&path.to_string_lossy(), &pitch.spec.capture, false)
             .unwrap();
+    assert_eq!(source.fps(), Some(10.0), "a video plays at its own rate");
     let mut pipeline = Pipeline::new(&pitch).unwrap();
     let mut frames = 0;
     while let Some(frame) = source.next_frame().unwrap() {
@@ -239,6 +241,30 @@ fn a_video_written_with_opencv_reads_back_through_the_video_source() {
     }
     assert_eq!(frames, 5);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_image_source_delivers_25_frames_in_a_simulated_second() {
+    // Was: a live run on `--camera IMAGE` looped the file at 154% CPU.
+    use tractor_crab::vision::source::{Next, Paced};
+    let pitch = Pitch::built_in(0).unwrap();
+    assert_eq!(pitch.spec.capture.fps, 25);
+    let image = "tests/data/backgrounds/pitch0-room-3D03.png";
+    let source = tractor_crab::vision::source::open(image, &pitch.spec.capture, true).unwrap();
+    assert_eq!(source.fps(), Some(25.0));
+    let mut paced = Paced::new(source);
+    let (mut frames, mut now) = (0, Duration::ZERO);
+    while now < Duration::from_secs(1) {
+        match paced.next_at(now).unwrap() {
+            Next::Frame(f) => {
+                assert_eq!(f.cols(), 640);
+                frames += 1;
+            }
+            Next::Wait(wait) => now += wait.min(Duration::from_millis(7)),
+            Next::End => panic!("a looped image never ends"),
+        }
+    }
+    assert!((22..=28).contains(&frames), "{frames} frames in a second");
 }
 
 #[test]

@@ -25,16 +25,17 @@ pub struct CameraArgs {
     #[arg(long, value_name = "GLOB")]
     pub images: String,
     /// Inner corners, columns x rows.
-    #[arg(long, value_name = "CxR", default_value = "8x5", value_parser = parse_board)]
+    #[arg(long, value_name = "CxR", default_value = "8x5", value_parser = super::ranges::Clipped(parse_board))]
     pub board: (i32, i32),
-    /// The side of one square, mm.
-    #[arg(long, value_name = "S", default_value_t = 25.0)]
+    /// The side of one square, mm (1 to 1000).
+    #[arg(long, value_name = "S", default_value_t = 25.0, allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::SQUARE_MM.0, super::ranges::SQUARE_MM.1))]
     pub square_mm: f64,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
     /// The pitch file to update with `--write`: 0, 1 or a path.
-    #[arg(long, value_name = "N", value_parser = PitchRef::parse)]
+    #[arg(long, value_name = "N", value_parser = super::ranges::Clipped(PitchRef::parse))]
     pub pitch: Option<PitchRef>,
     /// Write the figures into the pitch file, keeping the rest of it.
     #[arg(long, requires = "pitch")]
@@ -45,28 +46,34 @@ pub struct CameraArgs {
 #[derive(Debug, Args)]
 pub struct ColourArgs {
     /// The pitch: 0, 1 or a path.
-    #[arg(long, value_name = "N", value_parser = PitchRef::parse)]
+    #[arg(long, value_name = "N", value_parser = super::ranges::Clipped(PitchRef::parse))]
     pub pitch: PitchRef,
     /// A still frame of the pitch with the markers on it.
     #[arg(long, value_name = "IMG")]
     pub frame: PathBuf,
     /// A sample: COLOUR:X,Y (red, yellow, blue, green or pink), repeatable.
     /// Without any, an OpenCV window opens to click them in.
-    #[arg(long, value_name = "COLOUR:X,Y", value_parser = parse_sample)]
+    #[arg(long, value_name = "COLOUR:X,Y", value_parser = super::ranges::Clipped(parse_sample))]
     pub sample: Vec<(String, (i32, i32))>,
     /// Write the ranges into the pitch file.
     #[arg(long)]
     pub write: bool,
 }
 
+/// A chessboard's inner corners each way: OpenCV needs 2, and a board of
+/// more than 50 a side has squares too small to find in 640x480.
+pub const BOARD_SIDE: std::ops::RangeInclusive<i32> = 2..=50;
+
 fn parse_board(text: &str) -> Result<(i32, i32), String> {
     let (c, r) = text
         .split_once(['x', 'X'])
         .ok_or("give the inner corners as CxR, e.g. 8x5")?;
-    match (c.parse::<i32>(), r.parse::<i32>()) {
-        (Ok(c), Ok(r)) if c >= 2 && r >= 2 => Ok((c, r)),
+    let (lo, hi) = (BOARD_SIDE.start(), BOARD_SIDE.end());
+    match (c.trim().parse::<i32>(), r.trim().parse::<i32>()) {
+        (Ok(c), Ok(r)) if BOARD_SIDE.contains(&c) && BOARD_SIDE.contains(&r) => Ok((c, r)),
         _ => Err(format!(
-            "`{text}` is no board size: give CxR with at least 2 each"
+            "`{}` is no board size: give CxR with {lo} to {hi} inner corners each way, e.g. 8x5",
+            crate::suggest::clip(text)
         )),
     }
 }

@@ -168,7 +168,10 @@ pub fn run(args: &ExplainArgs) -> Result<ExitCode> {
         Ok(e) if args.json => println!("{}", serde_json::to_string(&e)?),
         Ok(e) => print!("{}", render(&e)),
         Err(why) => {
-            eprintln!("crab: cannot explain: {why}");
+            eprintln!(
+                "crab: cannot explain: {}",
+                crate::suggest::clip_quoted(&why.to_string())
+            );
             return Ok(ExitCode::from(1));
         }
     }

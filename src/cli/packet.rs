@@ -31,10 +31,10 @@ pub enum PacketCommand {
     .args(["hex", "text", "instructions"]))]
 pub struct EncodeArgs {
     /// Target: 1 (defender), 2 (attacker), c (computer), d (debug), e (error).
-    #[arg(long, value_name = "T", value_parser = parse_address)]
+    #[arg(long, value_name = "T", value_parser = super::ranges::Clipped(parse_address))]
     pub to: Address,
     /// Source: 1, 2 or c.
-    #[arg(long, value_name = "S", value_parser = parse_address)]
+    #[arg(long, value_name = "S", value_parser = super::ranges::Clipped(parse_address))]
     pub from: Address,
     /// The payload as hex bytes, e.g. `06 02 38 ff` (any payload, for testing).
     #[arg(long, value_name = "HEX")]
@@ -103,7 +103,10 @@ pub fn run(cmd: &PacketCommand) -> Result<ExitCode> {
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => {
-                    eprintln!("crab: invalid line: {e}");
+                    eprintln!(
+                        "crab: invalid line: {}",
+                        crate::suggest::clip_quoted(&e.to_string())
+                    );
                     Ok(ExitCode::from(1))
                 }
             }

@@ -14,7 +14,7 @@ use crate::plan::scene::Scene;
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// Plans: paths, or bare names such as `game` for `plans/game.ron`.
-    #[arg(value_name = "PLAN", required = true, value_parser = PlanRef::parse)]
+    #[arg(value_name = "PLAN", required = true, value_parser = super::ranges::Clipped(PlanRef::parse))]
     pub plans: Vec<PlanRef>,
 }
 
@@ -25,7 +25,7 @@ pub fn check(args: &CheckArgs) -> Result<ExitCode> {
         let path = match find(plan) {
             Ok(path) => path,
             Err(e) => {
-                eprintln!("{e:#}");
+                eprintln!("{}", crate::suggest::clip_quoted(&format!("{e:#}")));
                 failed = true;
                 continue;
             }
@@ -59,7 +59,7 @@ pub fn check(args: &CheckArgs) -> Result<ExitCode> {
                 );
             }
             Err(e) => {
-                eprintln!("{e}");
+                eprintln!("{}", crate::suggest::clip_quoted(&e.to_string()));
                 failed = true;
             }
         }
@@ -85,7 +85,7 @@ fn find(plan: &PlanRef) -> Result<PathBuf> {
 #[derive(Debug, Args)]
 pub struct ExplainArgs {
     /// The plan: a path, or a bare name such as `game`.
-    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    #[arg(long, value_name = "PLAN", value_parser = super::ranges::Clipped(PlanRef::parse))]
     pub plan: PlanRef,
     /// The scene file (see docs/plans.md for the scene format).
     #[arg(long, value_name = "SCENE")]

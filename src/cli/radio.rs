@@ -25,13 +25,14 @@ pub struct SendArgs {
     #[arg(long, value_name = "PATH")]
     pub device: PathBuf,
     /// The robot: 1 (defender) or 2 (attacker).
-    #[arg(long, value_parser = parse_robot)]
+    #[arg(long, value_parser = super::ranges::Clipped(parse_robot))]
     pub robot: Address,
     /// Instructions in the text syntax, quoted, e.g. "GRABBER_OPEN; STRAIT -200".
     #[arg(value_name = "INSTRUCTIONS", allow_hyphen_values = true)]
     pub instructions: String,
-    /// Seconds to keep resending before giving up.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    /// Seconds to keep resending before giving up (0.1 to 3600).
+    #[arg(long, value_name = "S", default_value_t = 5.0, allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::SEND_TIMEOUT.0, super::ranges::SEND_TIMEOUT.1))]
     pub timeout: f64,
 }
 
@@ -42,7 +43,7 @@ pub struct ShellArgs {
     #[arg(long, value_name = "PATH")]
     pub device: PathBuf,
     /// The robot: 1 (defender) or 2 (attacker).
-    #[arg(long, value_parser = parse_robot)]
+    #[arg(long, value_parser = super::ranges::Clipped(parse_robot))]
     pub robot: Address,
 }
 
@@ -261,7 +262,7 @@ pub fn shell(args: &ShellArgs) -> Result<ExitCode> {
             Ok(cmd) => {
                 let _ = tx.send(cmd);
             }
-            Err(e) => println!("{e:#}"),
+            Err(e) => println!("{}", crate::suggest::clip_quoted(&format!("{e:#}"))),
         }
         let _ = std::io::stdout().flush();
     }

@@ -35,7 +35,7 @@ pub struct RobotArgs {
     #[arg(long, value_name = "PATH")]
     pub device: Option<PathBuf>,
     /// The robot's address: 1 (defender) or 2 (attacker).
-    #[arg(long, default_value = "1", value_parser = super::radio::parse_robot)]
+    #[arg(long, default_value = "1", value_parser = super::ranges::Clipped(super::radio::parse_robot))]
     pub id: Address,
     /// The robot profile [default: the built-in Tractor Crab].
     #[arg(long, value_name = "FILE")]

@@ -31,16 +31,18 @@ pub struct SetupArgs {
     #[arg(long, value_name = "N")]
     pub channel: u8,
     /// The PAN id, four hex digits.
-    #[arg(long, value_name = "ID", default_value = "6810", value_parser = parse_pan)]
+    #[arg(long, value_name = "ID", default_value = "6810", value_parser = super::ranges::Clipped(parse_pan))]
     pub pan: String,
     /// A file holding the encryption key; without it encryption is left as it is.
     #[arg(long, value_name = "F")]
     pub key_file: Option<PathBuf>,
-    /// Seconds to wait for each answer.
-    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    /// Seconds to wait for each answer (0.1 to 60).
+    #[arg(long, value_name = "S", default_value_t = 2.0, allow_negative_numbers = true,
+          value_parser = super::ranges::number(super::ranges::SETUP_TIMEOUT.0, super::ranges::SETUP_TIMEOUT.1))]
     pub timeout: f64,
-    /// Milliseconds of silence before `~~~`, as the stick's command mode needs.
-    #[arg(long, value_name = "MS", default_value_t = 1100)]
+    /// Milliseconds of silence before `~~~`, as the stick's command mode needs (0 to 10000).
+    #[arg(long, value_name = "MS", default_value_t = 1100, allow_negative_numbers = true,
+          value_parser = super::ranges::whole::<u64>(super::ranges::GUARD_MS.0, super::ranges::GUARD_MS.1))]
     pub guard_ms: u64,
 }
 

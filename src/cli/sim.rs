@@ -26,7 +26,7 @@ pub struct SimFlags {
     #[arg(long)]
     pub sim: bool,
     /// The opponents' plan [default: plans/opponents/basic.ron].
-    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse, requires = "sim")]
+    #[arg(long, value_name = "PLAN", value_parser = super::ranges::Clipped(PlanRef::parse), requires = "sim")]
     pub opponent: Option<PlanRef>,
     /// The seed everything random in the simulation draws from.
     #[arg(long, value_name = "S", requires = "sim")]
@@ -60,17 +60,18 @@ pub enum Drill {
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// Our plan.
-    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    #[arg(long, value_name = "PLAN", value_parser = super::ranges::Clipped(PlanRef::parse))]
     pub plan: PlanRef,
     /// The opponents' plan [default: plans/opponents/basic.ron].
-    #[arg(long, value_name = "PLAN", value_parser = PlanRef::parse)]
+    #[arg(long, value_name = "PLAN", value_parser = super::ranges::Clipped(PlanRef::parse))]
     pub opponent: Option<PlanRef>,
     /// Matches to play (match i has seed S + i; 1 to 100000).
     #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
+          value_parser = super::ranges::whole::<u32>(super::ranges::COUNT.0, super::ranges::COUNT.1))]
     pub matches: u32,
     /// The first match's seed.
-    #[arg(long, value_name = "S", default_value_t = 1)]
+    #[arg(long, value_name = "S", default_value_t = 1, allow_negative_numbers = true,
+          value_parser = super::ranges::whole::<u64>(super::ranges::SEED.0, super::ranges::SEED.1))]
     pub seed: u64,
     /// Each match's length in minutes, two halves (0.01 to 600) [default: assets/sim.ron's].
     #[arg(long, value_name = "M", allow_negative_numbers = true,
@@ -78,7 +79,7 @@ pub struct SimArgs {
     pub minutes: Option<f64>,
     /// Matches played at once (1 to 256) [default: the number of cores].
     #[arg(long, value_name = "J", allow_negative_numbers = true,
-          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(super::ranges::JOBS))]
+          value_parser = super::ranges::whole::<usize>(super::ranges::JOBS.0, super::ranges::JOBS.1))]
     pub jobs: Option<usize>,
     /// Write each match's figures (or the drill's) to this JSON file, a list
     /// of one object per match.
@@ -91,21 +92,21 @@ pub struct SimArgs {
     /// Play the matches for every value of one of our plan's params:
     /// `PARAM=LO..HI:STEPS`, the ends in the param's unit as the plan writes
     /// them (`close_time=S(0.8)..S(1.4):4`). Twice for a grid.
-    #[arg(long, value_name = "PARAM=LO..HI:STEPS", value_parser = super::sweep::Sweep::parse)]
+    #[arg(long, value_name = "PARAM=LO..HI:STEPS", value_parser = super::ranges::Clipped(super::sweep::Sweep::parse))]
     pub sweep: Vec<super::sweep::Sweep>,
     /// Run a drill instead of matches.
     #[arg(long, value_enum)]
     pub drill: Option<Drill>,
     /// Shots of the shots drill (1 to 100000).
     #[arg(long, value_name = "N", default_value_t = 50, allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
+          value_parser = super::ranges::whole::<u32>(super::ranges::COUNT.0, super::ranges::COUNT.1))]
     pub shots: u32,
     /// Balls of the grab drill (1 to 100000).
     #[arg(long, value_name = "N", default_value_t = 20, allow_negative_numbers = true,
-          value_parser = clap::value_parser!(u32).range(super::ranges::COUNT))]
+          value_parser = super::ranges::whole::<u32>(super::ranges::COUNT.0, super::ranges::COUNT.1))]
     pub trials: u32,
     /// The pitch: 0, 1 or a path.
-    #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse)]
+    #[arg(long, value_name = "0|1|PATH", value_parser = super::ranges::Clipped(PitchRef::parse))]
     pub pitch: Option<PitchRef>,
     /// What the simulated camera hands over.
     #[arg(long, value_enum, value_name = "MODE", default_value_t = CameraMode::Detections)]

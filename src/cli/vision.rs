@@ -16,13 +16,14 @@ use crate::world::{Pitch, PlateColor, TeamColor};
 #[derive(Debug, Args)]
 pub struct VisionArgs {
     /// The pitch: 0, 1 or a pitch file.
-    #[arg(long, value_name = "0|1|PATH", value_parser = PitchRef::parse, default_value = "0")]
+    #[arg(long, value_name = "0|1|PATH", value_parser = super::ranges::Clipped(PitchRef::parse), default_value = "0")]
     pub pitch: PitchRef,
     /// A camera (0 or /dev/video0), a video file, an image, or a glob of images.
     #[arg(long, value_name = "SRC")]
     pub source: String,
-    /// Stop after this many frames (files are looped to reach it).
-    #[arg(long, value_name = "K")]
+    /// Stop after this many frames (files are looped to reach it; 1 to 10000000).
+    #[arg(long, value_name = "K", allow_negative_numbers = true,
+          value_parser = super::ranges::whole::<usize>(super::ranges::FRAMES.0, super::ranges::FRAMES.1))]
     pub frames: Option<usize>,
     /// One JSON object a frame.
     #[arg(long)]

@@ -57,7 +57,7 @@ pub struct Shared {
 }
 
 fn json_error(status: StatusCode, reason: &str) -> Response {
-    let body = serde_json::json!({ "error": reason }).to_string();
+    let body = serde_json::json!({ "error": crate::suggest::clip_quoted(reason) }).to_string();
     (status, [(header::CONTENT_TYPE, "application/json")], body).into_response()
 }
 

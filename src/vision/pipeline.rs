@@ -238,14 +238,26 @@ impl Pipeline {
     /// Run the pipeline on one BGR frame.
     pub fn process(&mut self, frame: &Mat) -> Result<FrameDetections, VisionError> {
         let want = super::lens::frame_size(&self.pitch);
-        if frame.size()? != want || frame.typ() != core::CV_8UC3 {
+        if frame.size()? != want {
             return Err(VisionError::Frame(format!(
-                "a {}x{} frame of type {}; the pitch wants {}x{} BGR",
+                "a {}x{} frame; the pitch wants {}x{}: give the pitch file this camera's \
+                 image size, or the frames the pitch was calibrated on",
                 frame.cols(),
                 frame.rows(),
-                frame.typ(),
                 want.width,
                 want.height
+            )));
+        }
+        if frame.typ() != core::CV_8UC3 {
+            let bits = match frame.depth() {
+                core::CV_8U | core::CV_8S => 8,
+                core::CV_16U | core::CV_16S | core::CV_16F => 16,
+                core::CV_64F => 64,
+                _ => 32,
+            };
+            return Err(VisionError::Frame(format!(
+                "a {}-channel {bits}-bit frame; the pitch wants 8-bit colour (3 channels, BGR)",
+                frame.channels()
             )));
         }
         super::lens::remap(frame, &mut self.undistorted, &self.maps, false)?;

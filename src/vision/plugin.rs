@@ -1,7 +1,9 @@
 //! Vision in a live run: a thread reads frames and runs the pipeline; the
 //! `Ingest` stage turns its results into `Detections` on the `Time` clock.
 //!
-//! Frames are timestamped when read. The channel holds two frames at most;
+//! A file source plays at its frame rate ([`source::Paced`]); a camera
+//! paces itself. A frame the pipeline refuses is reported once, then with
+//! a count every 5 s. Frames are timestamped when read. The channel holds two frames at most;
 //! a frame that finds it full is dropped and counted. A source that stops
 //! delivering (or does not open) is reported once and reopened every
 //! second until it delivers again; meanwhile the world model's stale
@@ -23,7 +25,8 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySen
 
 use super::VisionError;
 use super::pipeline::{FrameDetections, Pipeline};
-use super::source::{self, FrameSource};
+use super::source::{self, FrameSource, Next, Paced};
+use crate::logging::{Say, Throttle};
 use crate::schedule::ControlSystems;
 use crate::world::{Detections, Pitch};
 
@@ -216,6 +219,10 @@ fn run(
         Err(e) => return tracing::error!("vision: {e}"),
     };
     let mut reported = false;
+    let began = Instant::now();
+    // A frame the pipeline cannot use (the wrong size, say) tends to come
+    // every frame: say so once, then with a count every 5 s.
+    let mut unusable = Throttle::new(5.0);
     let report = |what: &str, reported: &mut bool| {
         if !*reported {
             tracing::error!("vision: {what}; retrying every {retry:?}");
@@ -230,14 +237,22 @@ fn run(
         status.opens.fetch_add(1, Ordering::AcqRel);
         status.delivering.store(false, Ordering::Release);
         match open() {
-            Ok(mut src) => {
+            Ok(src) => {
+                let mut src = Paced::new(src);
                 loop {
                     if stopped() {
                         return;
                     }
-                    let frame = match src.next_frame() {
-                        Ok(Some(f)) => f,
-                        Ok(None) | Err(_) => break,
+                    let frame = match src.next_at(began.elapsed()) {
+                        Ok(Next::Frame(f)) => f,
+                        Ok(Next::Wait(wait)) => {
+                            // A file waits for its next frame; the stop ends the wait.
+                            if let Err(RecvTimeoutError::Disconnected) = stop.recv_timeout(wait) {
+                                return;
+                            }
+                            continue;
+                        }
+                        Ok(Next::End) | Err(_) => break,
                     };
                     reported = false;
                     status.delivering.store(true, Ordering::Release);
@@ -255,7 +270,15 @@ fn run(
                                 Err(TrySendError::Disconnected(_)) => return,
                             }
                         }
-                        Err(e) => tracing::warn!("vision: {e}"),
+                        Err(e) => match unusable.note(began.elapsed().as_secs_f64()) {
+                            Say::First => tracing::warn!("vision: {e}"),
+                            Say::Again { times } => {
+                                tracing::warn!(
+                                    "vision: {e} ({times} frames in the last 5 s or more)"
+                                )
+                            }
+                            Say::Quiet => {}
+                        },
                     }
                     status.read.fetch_add(1, Ordering::AcqRel);
                 }

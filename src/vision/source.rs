@@ -1,5 +1,13 @@
 //! Frame sources behind one trait: a V4L2 camera, a video file, images (a
-//! file or a glob), optionally looped.
+//! file or a glob), optionally looped; and [`Paced`], which plays files at
+//! their frame rate in a live run.
+//!
+//! A camera paces itself: reading blocks until the next frame. A file does
+//! not, so a live run on `--camera FILE` would loop it as fast as the CPU
+//! allows. [`Pacer`] spaces reads one period apart on the caller's clock,
+//! never bursting to catch up after a slow frame.
+
+use std::time::Duration;
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +24,88 @@ pub trait FrameSource: Send {
     fn next_frame(&mut self) -> Result<Option<Mat>, VisionError>;
     /// A name for messages.
     fn describe(&self) -> String;
+    /// The rate to play it at, frames a second; `None` for a source that
+    /// paces itself (a camera blocks until its next frame).
+    fn fps(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Spaces frames one period apart on a caller's clock.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pacer {
+    period: Duration,
+    due: Duration,
+}
+
+impl Pacer {
+    /// Frames at `fps` a second, the first due at once.
+    pub fn new(fps: f64) -> Pacer {
+        let fps = if fps.is_finite() {
+            fps.clamp(0.1, 1000.0)
+        } else {
+            25.0
+        };
+        Pacer {
+            period: Duration::from_secs_f64(1.0 / fps),
+            due: Duration::ZERO,
+        }
+    }
+
+    /// At `now`: `None` to read a frame now, or how long to wait first. A
+    /// read more than a period late starts the schedule again from `now`
+    /// instead of bursting.
+    pub fn wait(&mut self, now: Duration) -> Option<Duration> {
+        if now < self.due {
+            return Some(self.due - now);
+        }
+        self.due = if now - self.due > self.period {
+            now + self.period
+        } else {
+            self.due + self.period
+        };
+        None
+    }
+}
+
+/// What a paced source has at a moment.
+pub enum Next {
+    /// A frame to process now.
+    Frame(Mat),
+    /// Nothing until this long from now.
+    Wait(Duration),
+    /// The source has ended.
+    End,
+}
+
+/// A source played at its own rate ([`FrameSource::fps`]).
+pub struct Paced {
+    source: Box<dyn FrameSource>,
+    pacer: Option<Pacer>,
+}
+
+impl Paced {
+    /// Pace `source` at its rate, if it has one.
+    pub fn new(source: Box<dyn FrameSource>) -> Paced {
+        let pacer = source.fps().map(Pacer::new);
+        Paced { source, pacer }
+    }
+
+    /// The next frame if one is due at `now` on the caller's clock.
+    pub fn next_at(&mut self, now: Duration) -> Result<Next, VisionError> {
+        if let Some(wait) = self.pacer.as_mut().and_then(|p| p.wait(now)) {
+            return Ok(Next::Wait(wait));
+        }
+        Ok(match self.source.next_frame()? {
+            Some(frame) => Next::Frame(frame),
+            None => Next::End,
+        })
+    }
+
+    /// The source's name for messages.
+    pub fn describe(&self) -> String {
+        self.source.describe()
+    }
 }
 
 /// Image files, in name order, once or looped.
@@ -23,6 +113,8 @@ pub struct Images {
     paths: Vec<PathBuf>,
     next: usize,
     looped: bool,
+    fps: f64,
+    only: Option<Mat>,
 }
 
 impl FrameSource for Images {
@@ -35,15 +127,27 @@ impl FrameSource for Images {
         }
         let path = &self.paths[self.next];
         self.next += 1;
+        // One image looped: decode it once.
+        if let Some(m) = &self.only {
+            return Ok(Some(m.try_clone()?));
+        }
         let m = opencv::imgcodecs::imread(path, opencv::imgcodecs::IMREAD_COLOR)?;
         if m.empty() {
             return Err(VisionError::NotAnImage(path.clone()));
+        }
+        if self.paths.len() == 1 && self.looped {
+            self.only = Some(m.try_clone()?);
         }
         Ok(Some(m))
     }
 
     fn describe(&self) -> String {
         format!("{} image(s)", self.paths.len())
+    }
+
+    /// Images play at the pitch's capture rate.
+    fn fps(&self) -> Option<f64> {
+        Some(self.fps)
     }
 }
 
@@ -53,6 +157,7 @@ pub struct Video {
     name: String,
     source: VideoOrigin,
     looped: bool,
+    fps: f64,
 }
 
 enum VideoOrigin {
@@ -80,6 +185,15 @@ impl FrameSource for Video {
 
     fn describe(&self) -> String {
         self.name.clone()
+    }
+
+    /// A video file plays at its own rate (the pitch's, if it states none);
+    /// a camera paces itself.
+    fn fps(&self) -> Option<f64> {
+        match self.source {
+            VideoOrigin::Camera => None,
+            VideoOrigin::File(_) => Some(self.fps),
+        }
     }
 }
 
@@ -173,6 +287,7 @@ pub fn open(
             name: format!("camera {spec}"),
             source: VideoOrigin::Camera,
             looped: false,
+            fps: f64::from(capture.fps),
         }));
     }
     if spec.contains(['*', '?']) {
@@ -184,6 +299,8 @@ pub fn open(
             paths,
             next: 0,
             looped,
+            fps: f64::from(capture.fps),
+            only: None,
         }));
     }
     let path = PathBuf::from(spec);
@@ -202,17 +319,27 @@ pub fn open(
             paths: vec![path],
             next: 0,
             looped,
+            fps: f64::from(capture.fps),
+            only: None,
         }));
     }
     let cap = VideoCapture::from_file(spec, videoio::CAP_ANY)?;
     if !cap.is_opened()? {
         return Err(VisionError::NotAVideo(path));
     }
+    // A file's own rate, when it states a sane one.
+    let own = cap.get(videoio::CAP_PROP_FPS).unwrap_or(0.0);
+    let fps = if (1.0..=240.0).contains(&own) {
+        own
+    } else {
+        f64::from(capture.fps)
+    };
     Ok(Box::new(Video {
         capture: cap,
         name: spec.to_string(),
         source: VideoOrigin::File(path),
         looped,
+        fps,
     }))
 }
 
@@ -231,7 +358,22 @@ fn property(name: &str) -> Option<i32> {
 
 #[cfg(test)]
 mod tests {
-    use super::wildcard;
+    use super::{Duration, Pacer, wildcard};
+
+    #[test]
+    fn a_pacer_spaces_frames_a_period_apart() {
+        let mut p = Pacer::new(25.0);
+        let ms = Duration::from_millis;
+        let reads = (0..1000).filter(|&t| p.wait(ms(t)).is_none()).count();
+        assert_eq!(reads, 25, "25 frames in a second at 25 fps");
+        let mut p = Pacer::new(25.0);
+        assert_eq!(p.wait(ms(0)), None);
+        assert_eq!(p.wait(ms(10)), Some(ms(30)));
+        // A frame that took 500 ms: one read, then the schedule restarts,
+        // no burst of the twelve missed.
+        assert_eq!(p.wait(ms(500)), None);
+        assert_eq!(p.wait(ms(501)), Some(ms(39)));
+    }
 
     #[test]
     fn wildcards() {

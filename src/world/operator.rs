@@ -192,7 +192,7 @@ pub fn apply_operator_commands(
             Ok(Some(OperatorCommand::Help)) => println!("{HELP}"),
             Ok(Some(OperatorCommand::Quit)) => stop.request(StopReason::Quit),
             Ok(None) => {}
-            Err(why) => println!("{why}"),
+            Err(why) => println!("{}", crate::suggest::clip_quoted(&why)),
         }
     }
 }

@@ -17,6 +17,10 @@ use crate::assets::AssetError as WorldError;
 
 /// The widest Gaussian blur kernel a pitch may ask for, pixels.
 pub const MAX_BLUR: i32 = 31;
+/// The sides a camera image may have, pixels: 16 to 8K.
+pub const IMAGE_SIDE: std::ops::RangeInclusive<u32> = 16..=8192;
+/// The frame rates a camera may be asked for.
+pub const FPS: std::ops::RangeInclusive<u32> = 1..=240;
 /// The built-in pitches' text, by number.
 pub const BUILT_IN: [(&str, &str); 2] = [
     (
@@ -179,7 +183,8 @@ impl Pitch {
 
     /// Parse and check pitch text; `origin` names it in errors.
     ///
-    /// `vision.blur` must be odd and at most [`MAX_BLUR`].
+    /// `vision.blur` must be odd and at most [`MAX_BLUR`]; image sides are
+    /// within [`IMAGE_SIDE`] and the frame rate within [`FPS`].
     pub fn parse(text: &str, origin: &str) -> Result<Pitch, WorldError> {
         let spec: PitchSpec = crate::assets::parse_ron(text, origin)?;
         let invalid = |field: &'static str, reason: String| WorldError::Invalid {
@@ -220,6 +225,24 @@ impl Pitch {
             return Err(invalid(
                 "vision.blur",
                 format!("must be an odd kernel from 1 to {MAX_BLUR} px, not {blur}"),
+            ));
+        }
+        for (field, v) in [
+            ("image.width", spec.image.width),
+            ("image.height", spec.image.height),
+            ("capture.width", spec.capture.width),
+            ("capture.height", spec.capture.height),
+        ] {
+            if !IMAGE_SIDE.contains(&v) {
+                let (lo, hi) = (IMAGE_SIDE.start(), IMAGE_SIDE.end());
+                return Err(invalid(field, format!("must be {lo} to {hi} px, not {v}")));
+            }
+        }
+        if !FPS.contains(&spec.capture.fps) {
+            let (lo, hi, v) = (FPS.start(), FPS.end(), spec.capture.fps);
+            return Err(invalid(
+                "capture.fps",
+                format!("must be {lo} to {hi} frames a second, not {v}"),
             ));
         }
         if spec.crop.len() < 3 {
@@ -352,5 +375,32 @@ mod tests {
                 .to_string()
                 .contains("corners")
         );
+    }
+
+    #[test]
+    fn image_sizes_and_frame_rates_have_ranges() {
+        let text = BUILT_IN[0].1;
+        for (from, to, want) in [
+            (
+                "fps: 25",
+                "fps: 0",
+                "capture.fps: must be 1 to 240 frames a second, not 0",
+            ),
+            ("fps: 25", "fps: 100000", "capture.fps: must be 1 to 240"),
+            (
+                "image: (width: 640",
+                "image: (width: 100000",
+                "image.width: must be 16 to 8192 px, not 100000",
+            ),
+            (
+                "height: 480, fps",
+                "height: 0, fps",
+                "capture.height: must be 16 to 8192 px",
+            ),
+        ] {
+            assert!(text.contains(from), "{from}");
+            let e = Pitch::parse(&text.replacen(from, to, 1), "p.ron").unwrap_err();
+            assert!(e.to_string().contains(want), "{e}");
+        }
     }
 }
