@@ -93,7 +93,7 @@ fn the_seed_plan_follows_figure_3() {
 
 /// Each broken plan, the file and position of its error and words from its
 /// message (the file is the plan's own unless it names another).
-const INVALID: [(&str, &str, &str); 18] = [
+const INVALID: [(&str, &str, &str); 19] = [
     ("syntax_error", "8:9", "Expected comma"),
     ("unknown_action", "29:42", "did you mean `Wiggle`?"),
     (
@@ -140,6 +140,11 @@ const INVALID: [(&str, &str, &str); 18] = [
         "negative_time",
         "6:9",
         "param `replan_limit` is a negative time (-4); give 0 or more",
+    ),
+    (
+        "zero_speed",
+        "5:15",
+        "param `reach_speed` is zero, and must be more: time to reach divides by it",
     ),
     (
         "negative_argument",
@@ -346,4 +351,38 @@ fn the_plan_reference_names_every_action_argument_and_planner_param() {
     for (name, _) in planner {
         assert!(doc.contains(&format!("`{name}`")), "{name}");
     }
+}
+
+#[test]
+fn a_key_written_twice_is_a_warning_where_it_is_repeated() {
+    // Was: `crab check` accepted a repeated param key without a word.
+    let (plan, warnings) = plan::load(Path::new("tests/plans/repeated.ron")).unwrap();
+    let texts: Vec<String> = warnings
+        .iter()
+        .map(|w| format!("{}:{}: {}", w.line, w.column, w.message))
+        .collect();
+    for want in [
+        "8:9: params: `first_decision` is written twice; the last one counts",
+        "13:9: roles: `attacker` is written twice",
+        "21:9: goals: `Hold` is written twice",
+        "robots: robot 1's role is written twice",
+        "goal `GetBall` step 1: GoToStaticBall's argument `catch_distance` is written twice",
+    ] {
+        assert!(texts.iter().any(|t| t.contains(want)), "{want}: {texts:?}");
+    }
+    // The last one counts, as RON reads it.
+    let first = plan.params.get("first_decision").expect("param");
+    assert!(format!("{first:?}").contains("2.0"), "{first:?}");
+    let o = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["check", "tests/plans/repeated.ron"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "warnings do not fail the check");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(
+            "tests/plans/repeated.ron:8:9: warning: params: `first_decision` is written twice"
+        ),
+        "{out}"
+    );
 }

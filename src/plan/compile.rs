@@ -184,7 +184,9 @@ pub fn compile_files(
                     format!("param `{name}` is not a number"),
                 ));
             }
-            if let Some(why) = super::resolve::negative(kind, value) {
+            if let Some(why) =
+                super::resolve::negative(kind, value).or_else(|| super::resolve::zero(name, value))
+            {
                 return Err(ctx.error(file, f.spans.params[name], format!("param `{name}` {why}")));
             }
             ctx.params.insert(name.as_str(), (kind, value, file));
@@ -478,6 +480,11 @@ fn check(
         }
     };
     let mut warnings = Vec::new();
+    for (f, file) in ctx.files.iter().enumerate() {
+        for (at, message) in &file.spans.repeats {
+            warnings.push(warning(f, *at, message.clone()));
+        }
+    }
     for (role, (name, from)) in plan.roles.iter().zip(roles) {
         let spans = &ctx.files[from.file].spans.roles[name];
         let conds: Vec<&Cond> = role.rules.iter().map(|r| &r.when).collect();

@@ -47,6 +47,8 @@ pub struct Spans {
     pub goals: IndexMap<String, (usize, Vec<(usize, usize)>)>,
     /// Each interrupt's `when`.
     pub interrupts: Vec<usize>,
+    /// Keys written twice: where the repeat is, and what to say of it.
+    pub repeats: Vec<(usize, String)>,
 }
 
 impl Spans {
@@ -104,13 +106,16 @@ impl Spans {
                 cursor
             })
             .collect();
-        Spans {
+        let mut spans = Spans {
+            repeats: Vec::new(),
             sections,
             params,
             roles,
             goals,
             interrupts,
-        }
+        };
+        spans.repeats = repeats(src, spec, &spans);
+        spans
     }
 }
 
@@ -176,6 +181,56 @@ fn tidy(path: &Path) -> PathBuf {
             }
             Component::CurDir => {}
             other => out.push(other),
+        }
+    }
+    out
+}
+
+/// Where each key written twice is written the second time, with its
+/// warning: RON keeps the last value and says nothing.
+fn repeats(src: &Source, spec: &PlanSpec, spans: &Spans) -> Vec<(usize, String)> {
+    let Spans {
+        sections,
+        params,
+        roles,
+        goals,
+        ..
+    } = spans;
+    let again = |key: &str, first: usize| {
+        src.try_find(&format!("\"{key}\""), first + 1)
+            .unwrap_or(first)
+    };
+    let twice = "is written twice; the last one counts";
+    let mut out = Vec::new();
+    for k in spec.params.repeated() {
+        let first = params.get(k).copied().unwrap_or(0);
+        out.push((again(k, first), format!("params: `{k}` {twice}")));
+    }
+    for k in spec.roles.repeated() {
+        let first = roles.get(k).map_or(0, |r| r.0);
+        out.push((again(k, first), format!("roles: `{k}` {twice}")));
+    }
+    for k in spec.goals.repeated() {
+        let first = goals.get(k).map_or(0, |g| g.0);
+        out.push((again(k, first), format!("goals: `{k}` {twice}")));
+    }
+    for k in spec.robots.repeated() {
+        let at = sections.get("robots").copied().unwrap_or(0);
+        out.push((at, format!("robots: robot {k}'s role {twice}")));
+    }
+    for (name, steps) in &spec.goals {
+        for (i, step) in steps.iter().enumerate() {
+            for a in step.action.args.repeated() {
+                let at = goals.get(name).and_then(|g| g.1.get(i)).map_or(0, |s| s.1);
+                let action = &step.action.name;
+                out.push((
+                    at,
+                    format!(
+                        "goal `{name}` step {}: {action}'s argument `{a}` {twice}",
+                        i + 1
+                    ),
+                ));
+            }
         }
     }
     out

@@ -21,6 +21,7 @@ pub mod decision;
 pub mod explain;
 pub mod files;
 pub mod geometry;
+pub mod keyed;
 pub mod logic;
 pub mod params;
 pub mod plugin;

@@ -35,6 +35,27 @@ pub fn negative(kind: Kind, v: f64) -> Option<String> {
     (v < 0.0).then(|| format!("is a negative {what} ({v}); give 0 or more"))
 }
 
+/// The params that zero makes meaningless, and why: each is a divisor, a
+/// period or a size that nothing fits in.
+pub const POSITIVE: [(&str, &str); 4] = [
+    ("reach_speed", "time to reach divides by it"),
+    ("stale_every", "it is how often an unseen robot is braked"),
+    (
+        "catch_zone_length",
+        "no ball fits in a catch zone of no length",
+    ),
+    (
+        "catch_zone_width",
+        "no ball fits in a catch zone of no width",
+    ),
+];
+
+/// Why a param named `name` cannot be zero, if it cannot and is.
+pub fn zero(name: &str, v: f64) -> Option<String> {
+    let (_, why) = POSITIVE.iter().find(|(n, _)| *n == name)?;
+    (v == 0.0).then(|| format!("is zero, and must be more: {why}"))
+}
+
 /// An entry of the merged plan with the file it came from.
 pub struct From<'a, T> {
     /// The entry.

@@ -23,6 +23,8 @@
 //! The full language is in `docs/plans.md`.
 
 use indexmap::IndexMap;
+
+pub use super::keyed::Keyed;
 use serde::{Deserialize, Serialize};
 
 /// A quantity with its unit.
@@ -139,7 +141,7 @@ pub struct ActionCall {
     /// The action's name.
     pub name: String,
     /// The arguments written, by name.
-    pub args: IndexMap<String, Arg>,
+    pub args: Keyed<String, Arg>,
 }
 
 impl<'de> Deserialize<'de> for ActionCall {
@@ -150,7 +152,7 @@ impl<'de> Deserialize<'de> for ActionCall {
         #[serde(untagged)]
         enum Repr {
             Bare(String),
-            Call(IndexMap<String, IndexMap<String, Arg>>),
+            Call(IndexMap<String, Keyed<String, Arg>>),
         }
         match Repr::deserialize(d).map_err(|_| {
             serde::de::Error::custom(
@@ -159,7 +161,7 @@ impl<'de> Deserialize<'de> for ActionCall {
         })? {
             Repr::Bare(name) => Ok(ActionCall {
                 name,
-                args: IndexMap::new(),
+                args: Keyed::default(),
             }),
             Repr::Call(map) if map.len() == 1 => {
                 let (name, args) = map.into_iter().next().expect("one entry");
@@ -219,19 +221,19 @@ pub struct PlanSpec {
     pub extends: Option<String>,
     /// Which role each robot (radio target `1` or `2`) plays.
     #[serde(default)]
-    pub robots: IndexMap<u8, String>,
+    pub robots: Keyed<u8, String>,
     /// Named tuning constants with units.
     #[serde(default)]
-    pub params: IndexMap<String, Quantity>,
+    pub params: Keyed<String, Quantity>,
     /// Early decisions (when left out: the extended file's).
     #[serde(default, deserialize_with = "some")]
     pub interrupts: Option<Vec<InterruptSpec>>,
     /// Goal selection per role: ordered rules, the first that holds wins.
     #[serde(default)]
-    pub roles: IndexMap<String, Vec<RuleSpec>>,
+    pub roles: Keyed<String, Vec<RuleSpec>>,
     /// Goals by name: ordered steps, the first whose preconditions hold is taken.
     #[serde(default)]
-    pub goals: IndexMap<String, Vec<StepSpec>>,
+    pub goals: Keyed<String, Vec<StepSpec>>,
 }
 
 /// A value written plainly (`extends: "common.ron"`) for an optional field.
