@@ -377,3 +377,38 @@ fn a_resend_is_acknowledged_but_not_run_twice() {
         .count();
     assert_eq!(runs, 2);
 }
+
+#[test]
+fn a_burst_of_packets_overruns_the_outbox_and_the_robot_says_so() {
+    // Was: 100 packets in one write got 16 acks, and not a word.
+    let (mut fw, mut body) = robot();
+    let mut burst = Vec::new();
+    for i in 0..100 {
+        burst.extend(packet_to(Address::Defender, &format!("WAIT {}", i + 1)).to_line());
+    }
+    fw.receive(&burst, body.now_ms());
+    assert_eq!(fw.stats().accepted, 100);
+    assert_eq!(fw.stats().outbox_dropped, 84, "16 lines fit the outbox");
+    let seen = events(&mut fw);
+    assert!(
+        seen.contains(&Event::Overrun { dropped: 84 }),
+        "the last overrun is an event: {seen:?}"
+    );
+    // The loop runs while the outbox is still full: no room to say it yet.
+    fw.step(&mut body);
+    let acks = outputs(&mut fw);
+    assert_eq!(acks.len(), 16);
+    assert!(acks.iter().all(|l| l.starts_with("c$")), "{acks:?}");
+    // Next loop there is room: one `e` message with the count.
+    fw.step(&mut body);
+    let said = outputs(&mut fw);
+    assert_eq!(said.len(), 1, "{said:?}");
+    let want = Packet::message(
+        Address::Error,
+        Address::Defender,
+        "overrun: 84 lines dropped",
+    );
+    assert_eq!(said[0].as_bytes(), want.to_line(), "{said:?}");
+    fw.step(&mut body);
+    assert!(outputs(&mut fw).is_empty(), "said once");
+}

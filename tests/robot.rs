@@ -151,3 +151,68 @@ fn crab_robot_reopens_a_device_that_vanishes() {
     drop(second);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn crab_robot_reports_an_overrun_when_a_burst_outruns_its_acks() {
+    // Was: 100 packets in one write got 16 acks and not a word.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["robot", "--pty", "--id", "1", "-l", "error"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("crab robot starts");
+    let stdout = child.stdout.take().unwrap();
+    let robot = Robot(child);
+    let mut path = String::new();
+    BufReader::new(stdout).read_line(&mut path).unwrap();
+    let mut port = serialport::new(path.trim(), 115_200)
+        .timeout(Duration::from_millis(50))
+        .open()
+        .expect("the printed device opens");
+    let mut burst = Vec::new();
+    for i in 0..100 {
+        burst.extend(packet(Address::Defender, &format!("WAIT {}", i + 1)).to_line());
+    }
+    port.write_all(&burst).unwrap();
+    let mut got = String::new();
+    let text_of = |line: &str| match tractor_crab::protocol::decode(line.as_bytes()) {
+        Ok(tractor_crab::protocol::Message::Data(p)) => {
+            String::from_utf8_lossy(&p.payload).into_owned()
+        }
+        other => panic!("{line:?} is not a message: {other:?}"),
+    };
+    let said = |got: &str| -> Vec<String> {
+        // Whole lines only: the last piece may still be arriving.
+        let mut lines: Vec<&str> = got.split("\r\n").collect();
+        lines.pop();
+        lines
+            .into_iter()
+            .filter(|l| l.starts_with('e'))
+            .map(text_of)
+            .collect()
+    };
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut buf = [0u8; 256];
+    while said(&got).is_empty() && Instant::now() < deadline {
+        match port.read(&mut buf) {
+            Ok(n) => got.push_str(&String::from_utf8_lossy(&buf[..n])),
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            Err(e) => panic!("reading the pty: {e}"),
+        }
+    }
+    let acks = got.lines().filter(|l| l.starts_with("c$")).count();
+    let said = said(&got);
+    assert_eq!(said.len(), 1, "one overrun message: {got}");
+    let dropped: usize = said[0]
+        .strip_prefix("overrun: ")
+        .and_then(|t| t.strip_suffix(" lines dropped"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("a count in {:?}", said[0]));
+    assert!(dropped > 0, "{got}");
+    assert_eq!(
+        acks + dropped,
+        100,
+        "every packet was acked or counted: {got}"
+    );
+    drop(robot);
+}

@@ -79,6 +79,8 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode> {
     let mut body = KinematicBody::new(BodyParams::default(), Pose::default());
     let started = Instant::now();
     let mut last_pose_log = 0u32;
+    let mut last_stats_log = 0u32;
+    let mut last_stats = crate::firmware::Stats::default();
     loop {
         let mut heard = false;
         let elapsed_us = started.elapsed().as_micros() as u64;
@@ -110,11 +112,33 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode> {
             last_pose_log = now;
             log_pose(&body);
         }
+        // The counters, every 10 s while they change.
+        if now.wrapping_sub(last_stats_log) >= 10_000 && firmware.stats() != last_stats {
+            last_stats_log = now;
+            last_stats = firmware.stats();
+            tracing::info!("{}", stats_line(&last_stats));
+        }
         if !heard {
             // One main loop a millisecond, as on the Arduino.
             std::thread::sleep(Duration::from_millis(1));
         }
     }
+}
+
+/// The firmware's counters as one log line.
+pub fn stats_line(s: &crate::firmware::Stats) -> String {
+    format!(
+        "stats: {} accepted ({} not run, {} resends), {} for the other robot, {} malformed, \
+         {} too long, {} overrun (lines dropped), {} messages held back",
+        s.accepted,
+        s.rejected,
+        s.repeats,
+        s.other_target,
+        s.malformed,
+        s.overflows,
+        s.outbox_dropped,
+        s.messages_dropped
+    )
 }
 
 fn log_pose(body: &KinematicBody) {
@@ -155,6 +179,9 @@ fn log_event(event: &Event, body: &KinematicBody) {
         }
         Event::MessageSent { kind, text } => tracing::info!("message ({}): {text}", kind.name()),
         Event::MessageDropped => tracing::debug!("a message was dropped by the rate limit"),
+        Event::Overrun { dropped } => {
+            tracing::debug!("outbox full: a line dropped ({dropped} in all)")
+        }
         Event::Started { command, at_ms } => {
             let flag = if command.uninterruptible {
                 " (uninterruptible)"

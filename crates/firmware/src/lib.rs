@@ -20,7 +20,10 @@
 //! is not valid instructions (or does not fit the command buffer) is
 //! acknowledged, because it did arrive, and not executed; an error message
 //! (`e`) says why. Over-long lines produce a debug message (`d`). Messages are
-//! rate-limited to one per `message_interval`; acks never are.
+//! rate-limited to one per `message_interval`; acks never are. Lines made
+//! faster than the radio takes them (a burst of packets in one write) overrun
+//! the 16-line outbox: the oldest are dropped, counted, and reported in one
+//! `e` message once there is room for it.
 
 #![no_std]
 
@@ -109,6 +112,12 @@ pub enum Event {
     },
     /// A message was dropped by the rate limit.
     MessageDropped,
+    /// The outbox was full, so its oldest line (an ack, most often) was
+    /// dropped to make room.
+    Overrun {
+        /// Lines dropped so far, in all.
+        dropped: u32,
+    },
     /// A command started.
     Started {
         /// The command.
@@ -163,7 +172,8 @@ pub struct Stats {
     pub overflows: u32,
     /// Messages dropped by the rate limit.
     pub messages_dropped: u32,
-    /// Lines dropped because nobody read the outbox in time.
+    /// Lines dropped because nobody read the outbox in time: an overrun,
+    /// reported by an `e` message once there is room for one.
     pub outbox_dropped: u32,
     /// Resends of the last packet run, acknowledged but not run again.
     pub repeats: u32,
@@ -188,6 +198,8 @@ pub struct Firmware {
     last_run: Option<(heapless::Vec<u8, ROBOT_RX_BUFFER>, u32)>,
     /// The SPD_SET scale of wheel powers, out of 255.
     speed: u16,
+    /// Lines dropped by overruns and not yet reported.
+    unreported: u32,
 }
 
 impl Firmware {
@@ -208,6 +220,7 @@ impl Firmware {
             last_message: None,
             last_run: None,
             speed: 255,
+            unreported: 0,
         }
     }
 
@@ -396,6 +409,7 @@ impl Firmware {
     /// Run one main-loop iteration against the hardware.
     pub fn step(&mut self, hal: &mut impl Hal) {
         let now = hal.now_ms();
+        self.report_overrun(now);
         let counts = hal.encoders();
         // Each pass finishes a command or returns; the queue bounds the passes.
         for _ in 0..=queue::CAPACITY {
@@ -468,19 +482,41 @@ impl Firmware {
         if self.outbox.is_full() {
             self.outbox.pop_front();
             self.stats.outbox_dropped += 1;
+            self.unreported += 1;
+            self.event(Event::Overrun {
+                dropped: self.stats.outbox_dropped,
+            });
         }
         if let Ok(line) = OutLine::from_slice(line) {
             let _ = self.outbox.push_back(line);
         }
     }
 
-    /// Queue a `d` or `e` message, unless the rate limit says no.
-    fn message(&mut self, kind: Address, now_ms: u32, args: core::fmt::Arguments<'_>) {
+    /// Say that lines were dropped, once the outbox has room for the
+    /// message and the rate limit allows one; until then the count grows.
+    fn report_overrun(&mut self, now_ms: u32) {
+        if self.unreported == 0 || self.outbox.is_full() {
+            return;
+        }
+        let n = self.unreported;
+        if self.message(
+            Address::Error,
+            now_ms,
+            format_args!("overrun: {n} lines dropped"),
+        ) {
+            self.unreported = 0;
+        }
+    }
+
+    /// Queue a `d` or `e` message, unless the rate limit says no; whether
+    /// it was queued.
+    fn message(&mut self, kind: Address, now_ms: u32, args: core::fmt::Arguments<'_>) -> bool {
         if let Some(last) = self.last_message
             && now_ms.wrapping_sub(last) < self.profile.message_interval
         {
             self.stats.messages_dropped += 1;
-            return self.event(Event::MessageDropped);
+            self.event(Event::MessageDropped);
+            return false;
         }
         self.last_message = Some(now_ms);
         let mut text = Truncating(heapless::String::new());
@@ -492,6 +528,7 @@ impl Firmware {
             self.push_output(&line[..n + 2]);
         }
         self.event(Event::MessageSent { kind, text });
+        true
     }
 }
 
