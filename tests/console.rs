@@ -457,6 +457,12 @@ fn the_camera_view_streams_the_frame_and_each_colours_mask() {
         calibrate("sample", r#"{"colour": "red", "x": 900, "y": 10}"#).0,
         400
     );
+    // The frame's last pixel is in it, as `crab calibrate colours` says;
+    // one past it is not. (Was: (639, 479) refused.)
+    for (x, y, want) in [(639, 479, 200), (0, 0, 200), (640, 479, 400), (0, -1, 400)] {
+        let body = format!(r#"{{"colour": "pink", "x": {x}, "y": {y}}}"#);
+        assert_eq!(calibrate("sample", &body).0, want, "({x}, {y})");
+    }
     assert_eq!(calibrate("sample", r#"{"colour": "red"}"#).0, 400);
     assert_eq!(calibrate("sample", r#"{"colour": "red", "x": "a"}"#).0, 422);
     let (status, reply) = calibrate("save", "");
@@ -474,4 +480,56 @@ fn the_camera_view_streams_the_frame_and_each_colours_mask() {
     let plain_addr = plain.addr;
     let _other = match_app(plain);
     assert_eq!(http(plain_addr, "GET", "/camera.mjpg", &[], "").0, 404);
+}
+
+#[test]
+fn the_console_shows_the_simulated_cameras_frames_in_frames_mode() {
+    // Was: no camera view in `--sim --camera-mode frames`, though the docs
+    // said there was one.
+    use tractor_crab::sim::camera::CameraMode;
+    let plan = |p: &str| tractor_crab::plan::load(Path::new(p)).unwrap().0;
+    let mut config = MatchConfig::new(
+        Pitch::built_in(0).unwrap(),
+        WorldParams::default(),
+        SimParams::default(),
+        plan("plans/game.ron"),
+        plan("plans/opponents/basic.ron"),
+    );
+    config.camera = CameraMode::Frames;
+    let mut m = Match::new(config).unwrap();
+    let frames = m.camera.share_frames().expect("frames mode renders frames");
+    let c = console(None);
+    let addr = c.addr;
+    m.teams[0]
+        .app
+        .insert_resource(tractor_crab::vision::plugin::FrameFeed(frames));
+    m.teams[0].app.add_plugins(ConsolePlugin::new(c));
+    for _ in 0..10 {
+        m.tick();
+    }
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    write!(s, "GET /camera.mjpg HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    let (head, body) = read_chunked(&mut s, |b| first_jpeg(b).is_some());
+    assert!(head.contains(" 200 "), "{head}");
+    let jpeg = first_jpeg(&body).expect("a frame");
+    let frame = opencv::imgcodecs::imdecode(
+        &opencv::core::Vector::<u8>::from_slice(&jpeg),
+        opencv::imgcodecs::IMREAD_COLOR,
+    )
+    .unwrap();
+    use opencv::prelude::*;
+    assert_eq!((frame.cols(), frame.rows()), (640, 480));
+    // In detections mode there is nothing rendered to show.
+    let plain = Match::new(MatchConfig::new(
+        Pitch::built_in(0).unwrap(),
+        WorldParams::default(),
+        SimParams::default(),
+        plan("plans/game.ron"),
+        plan("plans/opponents/basic.ron"),
+    ))
+    .unwrap()
+    .camera
+    .share_frames();
+    assert!(plain.is_none());
 }

@@ -197,6 +197,12 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     );
     let mut m = Match::new(config)?;
     if let Some(c) = super::start_console(cli)? {
+        // In frames mode the console shows the simulated camera's frames.
+        if let Some(frames) = m.camera.share_frames() {
+            m.teams[0]
+                .app
+                .insert_resource(crate::vision::plugin::FrameFeed(frames));
+        }
         m.teams[0]
             .app
             .add_plugins(crate::console::plugin::ConsolePlugin::new(c));

@@ -97,7 +97,9 @@ impl CameraFeed {
             .ok()
             .and_then(|l| l.as_ref().map(|(f, _)| f.clone()))
             .ok_or(Refused(409, "no frame yet: wait for the camera".into()))?;
-        if x < 1 || y < 1 || x >= frame.cols() - 1 || y >= frame.rows() - 1 {
+        // Any pixel of the frame, as `crab calibrate colours` takes it: the
+        // 3x3 sample is cut at the frame's edge.
+        if x < 0 || y < 0 || x >= frame.cols() || y >= frame.rows() {
             return Err(Refused(
                 400,
                 format!(

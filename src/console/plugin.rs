@@ -120,15 +120,16 @@ impl Plugin for ConsolePlugin {
         let Some(console) = self.console.lock().ok().and_then(|mut c| c.take()) else {
             return;
         };
-        // With vision in the run, the page gets its camera view.
+        // With a camera in the run (vision, or the simulated camera's
+        // frames), the page gets its camera view.
         let world = app.world();
-        if let (Some(vision), Some(pitch)) = (
-            world.get_resource::<crate::vision::plugin::VisionInput>(),
+        if let (Some(frames), Some(pitch)) = (
+            world.get_resource::<crate::vision::plugin::FrameFeed>(),
             world.get_resource::<Pitch>(),
         ) && let Ok(mut camera) = console.camera.write()
         {
             *camera = Some(super::camera::CameraFeed::new(
-                vision.latest.clone(),
+                frames.0.clone(),
                 pitch.spec.hsv,
                 console.pitch_file.clone(),
             ));

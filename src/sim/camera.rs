@@ -15,6 +15,7 @@ use glam::DVec2;
 use super::params::SimParams;
 use crate::vision::VisionError;
 use crate::vision::pipeline::Pipeline;
+use crate::vision::plugin::LatestFrame;
 use crate::vision::render::{Drawing, DrawnRobot, Renderer};
 use crate::world::{BallDetection, Detections, Pitch, PlateColor, RobotDetection, TeamColor};
 
@@ -32,10 +33,12 @@ pub enum CameraMode {
     Frames,
 }
 
-/// The renderer and pipeline of `frames` mode.
+/// The renderer and pipeline of `frames` mode, and where the newest frame
+/// is shared with a console, when one watches.
 struct Optics {
     renderer: Renderer,
     pipeline: Pipeline,
+    shared: Option<LatestFrame>,
 }
 
 /// The simulated camera.
@@ -73,6 +76,7 @@ impl Camera {
             CameraMode::Frames => Some(Optics {
                 renderer: Renderer::new(pitch, None)?,
                 pipeline: Pipeline::new(pitch)?,
+                shared: None,
             }),
         };
         Ok(Camera {
@@ -107,7 +111,15 @@ impl Camera {
         let seen = optics
             .renderer
             .render(&drawing, self.frames)
-            .and_then(|frame| optics.pipeline.process(&frame));
+            .and_then(|frame| {
+                let seen = optics.pipeline.process(&frame)?;
+                if let Some(shared) = &optics.shared
+                    && let Ok(mut latest) = shared.lock()
+                {
+                    *latest = Some((frame, seen.clone()));
+                }
+                Ok(seen)
+            });
         match seen {
             Ok(seen) => Some(Detections {
                 captured_at: now,
@@ -119,6 +131,19 @@ impl Camera {
                 None
             }
         }
+    }
+
+    /// In `frames` mode, where each rendered frame and what vision saw in
+    /// it are left for a console's camera view; `None` in `detections`
+    /// mode, which renders nothing.
+    pub fn share_frames(&mut self) -> Option<LatestFrame> {
+        let optics = self.optics.as_mut()?;
+        Some(
+            optics
+                .shared
+                .get_or_insert_with(LatestFrame::default)
+                .clone(),
+        )
     }
 
     /// Whether a frame is due at `now` (s).

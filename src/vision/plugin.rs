@@ -75,6 +75,11 @@ impl VisionStatus {
 /// The last frame read and what the pipeline found in it, for the console.
 pub type LatestFrame = Arc<Mutex<Option<(opencv::core::Mat, FrameDetections)>>>;
 
+/// The newest frame of this run's camera, for a console's camera view:
+/// the vision thread's, or the simulated camera's in `frames` mode.
+#[derive(Resource, Clone)]
+pub struct FrameFeed(pub LatestFrame);
+
 /// The vision thread's output, and its counters.
 #[derive(Resource)]
 pub struct VisionInput {
@@ -191,6 +196,7 @@ impl Plugin for VisionPlugin {
             stop: Some(stop),
             handle,
         });
+        app.insert_resource(FrameFeed(latest.clone()));
         app.insert_resource(VisionInput {
             rx,
             latest,
