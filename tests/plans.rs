@@ -250,13 +250,19 @@ fn a_missing_param_is_an_error_not_zero() {
     );
 }
 
-#[test]
-fn warnings_do_not_stop_a_plan() {
-    let (_, warnings) = plan::load(Path::new("tests/plans/warnings.ron")).unwrap();
-    let texts: Vec<String> = warnings
+/// A plan that loads, and its warnings as `line:col: message`.
+fn with_warnings(path: &str) -> (tractor_crab::plan::Plan, Vec<String>) {
+    let (plan, warnings) = plan::load(Path::new(path)).unwrap();
+    let texts = warnings
         .iter()
         .map(|w| format!("{}:{}: {}", w.line, w.column, w.message))
         .collect();
+    (plan, texts)
+}
+
+#[test]
+fn warnings_do_not_stop_a_plan() {
+    let (_, texts) = with_warnings("tests/plans/warnings.ron");
     assert!(
         texts
             .iter()
@@ -356,11 +362,7 @@ fn the_plan_reference_names_every_action_argument_and_planner_param() {
 #[test]
 fn a_key_written_twice_is_a_warning_where_it_is_repeated() {
     // Was: `crab check` accepted a repeated param key without a word.
-    let (plan, warnings) = plan::load(Path::new("tests/plans/repeated.ron")).unwrap();
-    let texts: Vec<String> = warnings
-        .iter()
-        .map(|w| format!("{}:{}: {}", w.line, w.column, w.message))
-        .collect();
+    let (plan, texts) = with_warnings("tests/plans/repeated.ron");
     for want in [
         "8:9: params: `first_decision` is written twice; the last one counts",
         "13:9: roles: `attacker` is written twice",

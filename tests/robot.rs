@@ -25,10 +25,10 @@ fn packet(target: Address, instructions: &str) -> Packet {
     )
 }
 
-#[test]
-fn crab_robot_acknowledges_packets_over_a_pty() {
+/// `crab robot --pty --id ID`, and the device it prints, opened.
+fn pty_robot(id: &str) -> (Robot, Box<dyn serialport::SerialPort>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
-        .args(["robot", "--pty", "--id", "2", "-l", "error"])
+        .args(["robot", "--pty", "--id", id, "-l", "error"])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -39,11 +39,16 @@ fn crab_robot_acknowledges_packets_over_a_pty() {
     BufReader::new(stdout).read_line(&mut path).unwrap();
     let path = path.trim();
     assert!(path.starts_with("/dev/"), "printed {path:?}");
-
-    let mut port = serialport::new(path, 115_200)
+    let port = serialport::new(path, 115_200)
         .timeout(Duration::from_millis(50))
         .open()
         .expect("the printed device opens");
+    (robot, port)
+}
+
+#[test]
+fn crab_robot_acknowledges_packets_over_a_pty() {
+    let (robot, mut port) = pty_robot("2");
     let first = packet(Address::Attacker, "GRABBER_OPEN; STRAIT 50");
     let other = packet(Address::Defender, "WAIT 5");
     let mut corrupted = packet(Address::Attacker, "WAIT 5").encode().into_bytes();
@@ -155,20 +160,7 @@ fn crab_robot_reopens_a_device_that_vanishes() {
 #[test]
 fn crab_robot_reports_an_overrun_when_a_burst_outruns_its_acks() {
     // Was: 100 packets in one write got 16 acks and not a word.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_crab"))
-        .args(["robot", "--pty", "--id", "1", "-l", "error"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("crab robot starts");
-    let stdout = child.stdout.take().unwrap();
-    let robot = Robot(child);
-    let mut path = String::new();
-    BufReader::new(stdout).read_line(&mut path).unwrap();
-    let mut port = serialport::new(path.trim(), 115_200)
-        .timeout(Duration::from_millis(50))
-        .open()
-        .expect("the printed device opens");
+    let (robot, mut port) = pty_robot("1");
     let mut burst = Vec::new();
     for i in 0..100 {
         burst.extend(packet(Address::Defender, &format!("WAIT {}", i + 1)).to_line());
