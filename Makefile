@@ -8,7 +8,7 @@ CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CRAB := target/release/crab
 
-.PHONY: all deps testdeps pydeps toolchain nostd run test bench clean
+.PHONY: all deps testdeps pydeps toolchain nostd run test bench fuzz clean
 
 all: test
 
@@ -73,6 +73,27 @@ test: deps testdeps toolchain pydeps nostd
 # Criterion benchmarks (figures go in closing notes, never in tests).
 bench: deps
 	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision --bench sim
+
+# The fuzz campaign: every target of crates/fuzz for FUZZ_SECONDS each,
+# with cargo-fuzz and libFuzzer (make test runs the same properties on the
+# committed corpus, on stable). cargo-fuzz passes nightly-only flags to
+# rustc; this machine's one toolchain is stable, so RUSTC_BOOTSTRAP=1 lets
+# them through. No sanitizer: the code under test forbids unsafe, and
+# AddressSanitizer would also have to cover OpenCV's C++. New inputs go to
+# target/fuzz/corpus/TARGET; a failing input is saved in
+# crates/fuzz/artifacts/TARGET/ and stops the campaign.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := packet_line text_syntax firmware_receive plan_loader scene_loader pitch_loader console_json
+fuzz: deps
+	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
+	@for t in $(FUZZ_TARGETS); do \
+		mkdir -p target/fuzz/corpus/$$t; \
+		echo "==> fuzz $$t for $(FUZZ_SECONDS) s"; \
+		RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR=target/fuzz $(CARGO) fuzz run --fuzz-dir crates/fuzz -s none \
+			$$t target/fuzz/corpus/$$t crates/fuzz/corpus/$$t -- \
+			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1 2>&1 \
+			| grep -E "^(Done|stat::number_of_executed_units|==|.*panicked)" ; \
+	done
 
 clean:
 	$(CARGO) clean

@@ -22,7 +22,8 @@
 //! - [`cli`]: the command line of the spec's appendix C and the subcommands;
 //! - [`logging`]: the `-l` level list and `-z` purple output;
 //! - [`assets`]: loading RON asset files with file:line:column errors;
-//! - [`suggest`]: "did you mean" for misspelt names.
+//! - [`suggest`]: "did you mean" for misspelt names, and long names cut;
+//! - [`fuzzing`]: the fuzz targets' properties (`crates/fuzz`, `make fuzz`).
 
 pub mod app;
 pub mod assets;
@@ -30,6 +31,7 @@ pub mod cli;
 pub mod comms;
 pub mod console;
 pub mod firmware;
+pub mod fuzzing;
 pub mod logging;
 pub mod plan;
 pub mod protocol;

@@ -22,21 +22,38 @@ pub fn clip(text: &str) -> Cow<'_, str> {
         return text.into();
     }
     let start: String = text.chars().take(SHOWN).collect();
-    let n = text.len().to_string();
-    // Thousands separated, as people read them.
-    let mut grouped = String::new();
-    for (i, c) in n.chars().enumerate() {
-        if i > 0 && (n.len() - i).is_multiple_of(3) {
-            grouped.push(',');
-        }
-        grouped.push(c);
-    }
-    format!("{start}… ({grouped} bytes)").into()
+    format!("{start}… ({} bytes)", grouped(text.len())).into()
 }
 
+/// `n` with its thousands separated, as people read them: `5,000`.
+fn grouped(n: usize) -> String {
+    let n = n.to_string();
+    let mut out = String::new();
+    for (i, c) in n.chars().enumerate() {
+        if i > 0 && (n.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// The longest message, characters, once its inputs are cut.
+pub const LONGEST_MESSAGE: usize = 300;
+
 /// `message` with every `` `quoted` `` span, and every unbroken run of
-/// over 200 characters, cut by [`clip`].
+/// over 200 characters, cut by [`clip`]; what is still longer than
+/// [`LONGEST_MESSAGE`] (many quotes, many words) is cut there.
 pub fn clip_quoted(message: &str) -> Cow<'_, str> {
+    let cut = clip_inputs(message);
+    if cut.chars().count() <= LONGEST_MESSAGE {
+        return cut;
+    }
+    let start: String = cut.chars().take(LONGEST_MESSAGE).collect();
+    format!("{start}… (a message of {} bytes)", grouped(message.len())).into()
+}
+
+fn clip_inputs(message: &str) -> Cow<'_, str> {
     let long_run = message
         .split(char::is_whitespace)
         .any(|w| w.chars().count() > 200);

@@ -13,6 +13,16 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// `plans/opponents/rush.ron`, extending `plans/common.ron` by its full
+/// path, so that a copy of it works from any directory.
+fn rush_plan() -> String {
+    let plan = std::fs::read_to_string("plans/opponents/rush.ron").expect("rush");
+    plan.replace(
+        "../common.ron",
+        &format!("{}/plans/common.ron", env!("CARGO_MANIFEST_DIR")),
+    )
+}
+
 #[test]
 fn a_tiny_or_negative_speed_is_a_range_error_before_anything_runs() {
     // Was: exit 101, "cannot convert float seconds to Duration".
@@ -134,23 +144,32 @@ fn a_pitch_asking_for_a_huge_blur_is_refused_with_the_range() {
     assert!(pitch.contains("blur: 3"), "the shipped pitch sets blur: 3");
     let path = dir.join("pitch.ron");
     std::fs::write(&path, pitch.replace("blur: 3", "blur: 100001")).expect("write");
-    let o = crab(&[
-        "--plan",
-        "game",
-        "--sim",
-        "--no-console",
-        "--minutes",
-        "0.01",
-        "--pitch",
-        path.to_str().expect("utf-8"),
-    ]);
-    let err = stderr(&o);
+    let pitch = path.to_str().expect("utf-8");
+    let image = "tests/data/backgrounds/pitch0-room-3D03.png";
+    for args in [
+        vec![
+            "vision", "--pitch", pitch, "--source", image, "--frames", "1",
+        ],
+        vec![
+            "--plan",
+            "game",
+            "--sim",
+            "--no-console",
+            "--minutes",
+            "0.01",
+            "--pitch",
+            pitch,
+        ],
+    ] {
+        let o = crab(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("vision.blur: must be an odd kernel from 1 to 31 px, not 100001"),
+            "{args:?}: {err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).expect("clean up");
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("vision.blur: must be an odd kernel from 1 to 31 px, not 100001"),
-        "{err}"
-    );
 }
 
 #[test]
@@ -158,11 +177,7 @@ fn a_plan_with_a_bom_or_cr_line_ends_reads_as_the_same_plan() {
     // Was: a bare "Expected opening (".
     let dir = std::env::temp_dir().join(format!("crab-bom-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
-    let plan = std::fs::read_to_string("plans/opponents/rush.ron").expect("rush");
-    let plan = plan.replace(
-        "../common.ron",
-        &format!("{}/plans/common.ron", env!("CARGO_MANIFEST_DIR")),
-    );
+    let plan = rush_plan();
     let bom = dir.join("bom.ron");
     std::fs::write(&bom, format!("\u{feff}{plan}")).expect("write");
     let cr = dir.join("cr.ron");
@@ -224,11 +239,7 @@ fn long_names_and_numbers_are_cut_in_errors() {
     // Was: a 500,000-character goal name echoed whole in a one-line error.
     let dir = std::env::temp_dir().join(format!("crab-long-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
-    let plan = std::fs::read_to_string("plans/opponents/rush.ron").expect("rush");
-    let plan = plan.replace(
-        "../common.ron",
-        &format!("{}/plans/common.ron", env!("CARGO_MANIFEST_DIR")),
-    );
+    let plan = rush_plan();
     let path = dir.join("long.ron");
     let name = "G".repeat(500_000);
     let rule = "(when: Always, goal: \"GetBall\")";

@@ -1,0 +1,5 @@
+//! cargo-fuzz target: `tractor_crab::fuzzing::pitch_loader`, whose docs say what it checks.
+
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| tractor_crab::fuzzing::pitch_loader(data));
