@@ -261,6 +261,27 @@ pub fn pass_direction(
         .find(|a| free(*a))
 }
 
+/// How far along `dir` (a unit vector) from `from`, up to `len` (either
+/// sign), a point stays at least `clear` inside the box of half-sizes
+/// `half` around the origin: `len` itself when the whole run is clear, the
+/// farthest clear point otherwise, and `None` when `from` is not clear.
+pub fn clear_run(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -> Option<f64> {
+    let limit = half - DVec2::splat(clear);
+    if from.x.abs() > limit.x || from.y.abs() > limit.y {
+        return None;
+    }
+    let step = dir * len.signum();
+    let mut run = len.abs();
+    for (p, d, l) in [(from.x, step.x, limit.x), (from.y, step.y, limit.y)] {
+        if d > 0.0 {
+            run = run.min((l - p) / d);
+        } else if d < 0.0 {
+            run = run.min((-l - p) / d);
+        }
+    }
+    Some(run.max(0.0) * len.signum())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -421,5 +442,25 @@ mod tests {
             pass_direction(passer, mate, &ring, 2500.0, 200.0, 600.0),
             None
         );
+    }
+
+    #[test]
+    fn a_clear_run_stops_at_the_margin() {
+        let half = DVec2::new(1000.0, 500.0);
+        // Up the y axis from the centre: stops 100 short of the wall.
+        let r = clear_run(DVec2::ZERO, DVec2::Y, 800.0, half, 100.0).unwrap();
+        assert!((r - 400.0).abs() < 1e-9);
+        // Negative lengths run the other way, and keep their sign.
+        let r = clear_run(DVec2::ZERO, DVec2::Y, -800.0, half, 100.0).unwrap();
+        assert!((r + 400.0).abs() < 1e-9);
+        // A clear run is whole.
+        let r = clear_run(DVec2::ZERO, DVec2::X, 300.0, half, 100.0).unwrap();
+        assert!((r - 300.0).abs() < 1e-9);
+        // Diagonal: the nearer wall decides.
+        let d = DVec2::new(1.0, 1.0).normalize();
+        let r = clear_run(DVec2::ZERO, d, 5000.0, half, 100.0).unwrap();
+        assert!((r * d.y - 400.0).abs() < 1e-9);
+        // A start inside the margin has no clear run.
+        assert!(clear_run(DVec2::new(0.0, 450.0), DVec2::X, 100.0, half, 100.0).is_none());
     }
 }

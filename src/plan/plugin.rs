@@ -399,7 +399,7 @@ pub fn record_decisions(
         clock.assumed.grabbing = decided
             .order
             .as_ref()
-            .is_some_and(|o| o.instructions.contains(&Instruction::GrabberClose));
+            .is_some_and(|o| super::replan::works_grabbers(&o.instructions));
         let order = decided.order.take().unwrap_or(Order {
             instructions: Vec::new(),
             delay: plan.timing.default_delay,

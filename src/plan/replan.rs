@@ -32,6 +32,7 @@ use glam::DVec2;
 pub use super::geometry::distance_to_segment;
 use super::params::Replanning;
 use super::situation::Situation;
+use crate::protocol::Instruction;
 
 /// What a decision assumed about the world.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -48,9 +49,16 @@ pub struct Assumed {
     pub blocked: bool,
     /// The heading its action turns it to, if it only turns.
     pub face: Option<f64>,
-    /// Whether its action closes the grabbers: the ball moving near the
-    /// robot is then the grab itself, not news.
+    /// Whether its action closes the grabbers, or only opens them: the
+    /// ball moving near the robot is then the grab or the release itself,
+    /// not news (and the firmware finishes either before anything else).
     pub grabbing: bool,
+}
+
+/// Whether `instructions` close the grabbers, or do nothing but open them:
+/// what [`Assumed::grabbing`] means.
+pub fn works_grabbers(instructions: &[Instruction]) -> bool {
+    instructions.contains(&Instruction::GrabberClose) || instructions == [Instruction::GrabberOpen]
 }
 
 /// While a grab closes, a ball nearer than this is being grabbed, mm.
@@ -307,6 +315,16 @@ mod tests {
         s.me.heading = 0.95;
         assert_eq!(departed(&a, &s, 0.05, 0.0, 0.0, &r), None, "still turning");
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), Some(Departure::Turned));
+    }
+
+    #[test]
+    fn a_close_or_a_bare_open_works_the_grabbers_and_a_move_does_not() {
+        use Instruction::*;
+        assert!(works_grabbers(&[GrabberClose]));
+        assert!(works_grabbers(&[GrabberOpen]));
+        // Opening on the way to the ball: a ball moving near it is news.
+        assert!(!works_grabbers(&[GrabberOpen, Strait(300)]));
+        assert!(!works_grabbers(&[Spin(600), Strait(300)]));
     }
 
     #[test]

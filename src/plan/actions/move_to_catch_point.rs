@@ -1,10 +1,8 @@
 //! `MoveToCatchPoint`: slide the ball into the catch zone straight and slowly, or turn for it first; grabbers opened first if closed.
 
 use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
-use super::{
-    Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, spin,
-};
-use crate::plan::geometry::{best_catch, catch_points};
+use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
+use crate::plan::geometry::{best_catch, catch_points, clear_run};
 
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
@@ -15,9 +13,10 @@ use crate::world::geometry::wrap_angle;
 /// `catch_band` of `catch_distance`, a sideways slide brings the ball into
 /// the catch zone straight: it slides, the last `slow_distance` at SPD_SET
 /// `slow_speed` (with the extensions), and replanning stops it on arrival.
-/// Otherwise it only turns, to face the ball from the tangent catch-point,
-/// and decides again once the turn is done (the turn is open-loop: sliding
-/// on a heading a few degrees off would drift into the ball). Grabbers
+/// Otherwise it turns to face the ball from the tangent catch-point and
+/// slides there in the same packet; the turn is open-loop, so replanning
+/// watches the slide and the next decision puts a heading a few degrees
+/// off right on the way (the 500 mm interrupt makes one). Grabbers
 /// believed closed (a missed grab) open in the same packet, so the retry
 /// starts at once.
 pub struct MoveToCatchPoint;
@@ -39,23 +38,21 @@ const CLEAR_AHEAD: f64 = 160.0;
 const WALL_CLEAR: f64 = 175.0;
 
 /// A sideways slide of `lateral` mm, shortened so the robot stops
-/// [`WALL_CLEAR`] from the walls.
+/// [`WALL_CLEAR`] from the walls: at the farthest clear point on the way
+/// when it starts clear, else not at all if it would end nearer a wall.
 fn keep_off_walls(s: &Situation, lateral: f64) -> f64 {
     let right = right_of(s.me.heading);
-    let mut mm = lateral;
-    // Halve until the end is clear (or the slide is nothing).
-    for _ in 0..8 {
-        if s.wall_distance(s.me.at + right * mm) >= WALL_CLEAR || mm.abs() < 10.0 {
-            break;
-        }
-        mm *= 0.7;
+    if s.field_half == glam::DVec2::ZERO {
+        return lateral;
     }
-    if s.wall_distance(s.me.at + right * mm) < WALL_CLEAR
-        && s.wall_distance(s.me.at + right * mm) < s.wall_distance(s.me.at)
-    {
+    if let Some(run) = clear_run(s.me.at, right, lateral, s.field_half, WALL_CLEAR) {
+        return run;
+    }
+    let end = s.me.at + right * lateral;
+    if s.wall_distance(end) < s.wall_distance(s.me.at) {
         0.0
     } else {
-        mm
+        lateral
     }
 }
 
@@ -116,7 +113,7 @@ pub const SLOW_SPEED_ARG: ArgDef = ArgDef::new(
 impl Action for MoveToCatchPoint {
     const DEF: ActionDef = ActionDef {
         name: "MoveToCatchPoint",
-        doc: "With the ball ahead within `catch_band` of `catch_distance`, slide sideways until it is straight ahead, the last `slow_distance` at SPD_SET `slow_speed`; otherwise turn to face it from the tangent catch-point and decide again. Opens the grabbers first when they are closed.",
+        doc: "With the ball ahead within `catch_band` of `catch_distance`, slide sideways until it is straight ahead, the last `slow_distance` at SPD_SET `slow_speed`; otherwise turn to face it from the tangent catch-point and slide there in the same packet. Opens the grabbers first when they are closed.",
         args: &[
             CATCH_DISTANCE_ARG,
             SLOW_DISTANCE_ARG,
@@ -230,12 +227,19 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
     if d.length() < TURN_SWEEP {
         return step_clear(s, ahead, lateral, timing, memory);
     }
-    memory.face = Some(face);
-    let order = Order {
-        instructions: vec![spin(turn)],
-        delay: timing.turn_delay(turn),
-    };
-    opening_first(s, order, timing)
+    // Turn to face the ball from the tangent catch-point and slide there
+    // in the same packet: replanning watches the slide, and a turn a few
+    // degrees off is put right by the next decision on the way.
+    memory.target = Some(plan.point);
+    memory.catch_point = None;
+    slide_in(
+        s,
+        plan.point,
+        face,
+        args[SLOW_DISTANCE],
+        args[SLOW_SPEED],
+        timing,
+    )
 }
 
 #[cfg(test)]
@@ -308,15 +312,29 @@ mod tests {
     }
 
     #[test]
-    fn otherwise_it_turns_for_the_catch_point_and_opens_a_closed_grabber() {
-        let mut s = situation(DVec2::ZERO, 90.0, Some(DVec2::new(800.0, 400.0)));
+    fn otherwise_it_turns_and_slides_to_the_catch_point_in_one_packet() {
+        let ball = DVec2::new(800.0, 400.0);
+        let mut s = situation(DVec2::ZERO, 90.0, Some(ball));
         s.grabbers_open = false;
         let mut m = memory();
         let o = MoveToCatchPoint::act(&s, &ARGS, &timing(), &mut m);
-        assert!(matches!(
-            o.instructions[..],
-            [Instruction::GrabberOpen, Instruction::Spin(_)]
-        ));
-        assert!(m.face.is_some() && m.target.is_none());
+        assert!(
+            matches!(
+                o.instructions[..],
+                [
+                    Instruction::GrabberOpen,
+                    Instruction::Spin(_),
+                    Instruction::Strait(_)
+                ]
+            ),
+            "{:?}",
+            o.instructions
+        );
+        // The target is the tangent catch-point: 200 mm from the ball, the
+        // slide from the robot square to the line on to the ball.
+        let t = m.target.expect("target");
+        assert!((t.distance(ball) - 200.0).abs() < 1e-6, "{t}");
+        assert!(t.normalize().dot((ball - t).normalize()).abs() < 1e-6);
+        assert!(m.face.is_none());
     }
 }
