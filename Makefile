@@ -37,6 +37,8 @@ testdeps:
 # camera calibration against OpenCV's own; the test fails without it.
 pydeps:
 	@python3 -c 'import cv2' 2>/dev/null || python3 -m pip install -q "opencv-python-headless==4.6.0.66" "numpy<2"
+	@# An MCAP reader independent of ours, for tests/record.rs.
+	@python3 -c 'import mcap' 2>/dev/null || python3 -m pip install -q "mcap==1.6.0"
 
 # rustfmt and clippy, when the toolchain came without them.
 toolchain:

@@ -2,7 +2,9 @@
 //! detections (ball and four plates) in, smoothing and game state, radios
 //! (two robots on in-process channels) out; `world/tick_2v2` without a
 //! plan, `world/tick_2v2_planned` with plans/game.ron deciding as in a
-//! match (each robot when its delay runs out or an interrupt holds).
+//! match (each robot when its delay runs out or an interrupt holds), and
+//! `world/tick_2v2_planned_recorded` the same with the match recorded to
+//! MCAP (no frames): what recording costs a tick.
 
 use std::time::Duration;
 
@@ -16,16 +18,24 @@ use tractor_crab::world::{
 };
 
 fn tick(c: &mut Criterion) {
-    bench(c, "world/tick_2v2", None);
+    bench(c, "world/tick_2v2", None, false);
     let (game, _) = tractor_crab::plan::load(std::path::Path::new("plans/game.ron")).unwrap();
-    bench(
-        c,
-        "world/tick_2v2_planned",
-        Some(tractor_crab::plan::reload::ActivePlan::new(game, None)),
-    );
+    let plan = || {
+        Some(tractor_crab::plan::reload::ActivePlan::new(
+            game.clone(),
+            None,
+        ))
+    };
+    bench(c, "world/tick_2v2_planned", plan(), false);
+    bench(c, "world/tick_2v2_planned_recorded", plan(), true);
 }
 
-fn bench(c: &mut Criterion, name: &str, plan: Option<tractor_crab::plan::reload::ActivePlan>) {
+fn bench(
+    c: &mut Criterion,
+    name: &str,
+    plan: Option<tractor_crab::plan::reload::ActivePlan>,
+    record: bool,
+) {
     let mut app = headless_app(Duration::from_millis(33));
     let mut radios = Radios::default();
     let mut far_ends = Vec::new();
@@ -37,6 +47,14 @@ fn bench(c: &mut Criterion, name: &str, plan: Option<tractor_crab::plan::reload:
         );
         far_ends.push(robot);
     }
+    let recording = record.then(|| {
+        use tractor_crab::record::plugin::{MatchInfo, RecordPlugin, RecordSpec};
+        let spec = RecordSpec {
+            path: std::env::temp_dir().join(format!("crab-bench-{}.mcap", std::process::id())),
+            frames_fps: 0.0,
+        };
+        RecordPlugin::start(&spec, &MatchInfo::default(), plan.as_ref(), 0).unwrap()
+    });
     add_match_plugins(
         &mut app,
         MatchSetup {
@@ -45,6 +63,9 @@ fn bench(c: &mut Criterion, name: &str, plan: Option<tractor_crab::plan::reload:
             ..MatchSetup::new(TeamColor::Blue, Side::Left, Pitch::built_in(0).unwrap())
         },
     );
+    if let Some(r) = recording {
+        app.add_plugins(r);
+    }
     app.update();
     let mut t = 0.0f64;
     c.bench_function(name, |b| {

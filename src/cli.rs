@@ -7,11 +7,14 @@
 
 mod calibrate;
 mod explain;
+mod live;
 mod matches;
 mod packet;
 mod plans;
 mod radio;
 mod ranges;
+mod record;
+mod replay;
 mod robot;
 mod setup;
 mod sim;
@@ -97,6 +100,10 @@ pub struct Cli {
     #[command(flatten)]
     pub sim: sim::SimFlags,
 
+    /// Recording the match.
+    #[command(flatten)]
+    pub record: record::RecordFlags,
+
     /// A tool instead of a match.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -127,7 +134,9 @@ pub enum Command {
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
     /// Play simulated matches headless, in parallel, or run a drill.
-    Sim(sim::SimArgs),
+    Sim(Box<sim::SimArgs>),
+    /// Summarise a recording (`--info`; replaying it through a plan is not built yet).
+    Replay(replay::ReplayArgs),
 }
 
 /// A log level of the spec's `-l` list.
@@ -380,30 +389,6 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
     Ok(plan)
 }
 
-/// The live run's vision: camera 0 when `--camera` is not given, as the
-/// 2016 system did, nothing for `--camera none`; a source that does not
-/// open is an error before the run starts.
-fn open_camera(
-    spec: Option<&str>,
-    pitch: &crate::world::Pitch,
-) -> Result<Option<(String, crate::vision::plugin::VisionPlugin)>> {
-    let spec = match spec {
-        None => "0",
-        Some(s) if s.eq_ignore_ascii_case("none") => return Ok(None),
-        Some(s) => s,
-    };
-    let first = crate::vision::source::open(spec, &pitch.spec.capture, true).map_err(|e| {
-        let hint = if crate::vision::source::is_camera(spec) {
-            "list the cameras with `ls /dev/video*` and give one, e.g. --camera /dev/video1"
-        } else {
-            "give a camera number, a video, an image or a glob of images"
-        };
-        anyhow::anyhow!("--camera: {e}; {hint}, or --camera none to play without vision")
-    })?;
-    let plugin = crate::vision::plugin::VisionPlugin::opened(first, spec.to_string(), pitch);
-    Ok(Some((spec.to_string(), plugin)))
-}
-
 /// Start the operator console the flags ask for, and say where it is. The
 /// default address in use is a warning (the match goes on without it); an
 /// address given that cannot be bound is an error.
@@ -471,83 +456,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Vision(args)) => vision::run(args),
         Some(Command::Calibrate(cmd)) => calibrate::run(cmd),
         Some(Command::Sim(args)) => sim::run(args),
+        Some(Command::Replay(args)) => replay::run(args),
         None if cli.sim.sim => {
             if cli.defender.is_some() || cli.attacker.is_some() || cli.camera.is_some() {
                 bail!("--sim simulates the radios and the camera: leave out -1, -2 and --camera");
             }
             sim::live(&cli)
         }
-        None => {
-            let config = MatchConfig::resolve(&cli)?;
-            let plan = match &config.plan {
-                Some(path) => Some(crate::plan::reload::ActivePlan::new(
-                    load_plan(path)?,
-                    Some(path.clone()),
-                )),
-                None => None,
-            };
-            let pitch = load_pitch(config.pitch.as_ref())?;
-            let params = load_world(cli.world.as_deref())?;
-            let camera = open_camera(cli.camera.as_deref(), &pitch)?;
-            // The profile says whether the links may send the extensions.
-            let extensions = match &cli.robot_profile {
-                Some(path) => crate::firmware::profile::load(path)?.extensions,
-                None => false,
-            };
-            let link = crate::comms::LinkConfig {
-                extensions,
-                ..crate::comms::LinkConfig::default()
-            };
-            let radios = open_radios(&config, link)?;
-            let console = start_console(&cli)?;
-            println!("{}", config.summary());
-            for (robot, radio) in &radios.0 {
-                let state = if radio.connected() {
-                    "open"
-                } else {
-                    "not answering"
-                };
-                println!(
-                    "{} radio:     {state}, speaking to target {robot}",
-                    robot.name()
-                );
-            }
-            let color = config.color.unwrap_or(TeamColor::Blue);
-            let goal = config.goal.unwrap_or(Side::Left);
-            // Printed once the app is built: the console then has its camera.
-            let banner = format!(
-                "\ncontrol loop at {} ticks a second on {}; we are {color:?}, defending the {goal:?} goal.\n\
-                 {}\n{}",
-                params.tick_rate,
-                pitch.spec.name,
-                match &camera {
-                    Some((spec, _)) => format!("Vision reads {spec}."),
-                    None => "--camera none: nothing is seen, so the planner has nothing to act on."
-                        .to_string(),
-                },
-                crate::world::operator::HELP
-            );
-            let setup = crate::app::MatchSetup {
-                color,
-                goal,
-                pitch,
-                params,
-                radios,
-                plan,
-                camera: camera.map(|(_, plugin)| plugin),
-            };
-            let mut app = crate::app::live_app(setup);
-            if let Some(c) = console {
-                app.add_plugins(crate::console::plugin::ConsolePlugin::new(c));
-            }
-            println!("{banner}");
-            let exit = app.run();
-            Ok(if exit.is_success() {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
-            })
-        }
+        None => live::run(&cli),
     }
 }
 

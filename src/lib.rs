@@ -35,6 +35,7 @@ pub mod fuzzing;
 pub mod logging;
 pub mod plan;
 pub mod protocol;
+pub mod record;
 pub mod schedule;
 pub mod shutdown;
 pub mod sim;

@@ -60,6 +60,7 @@ pub fn init(levels: &[Level], visible: bool) {
         .with_writer(Stderr { visible });
     let _ = tracing_subscriber::registry()
         .with(layer.with_filter(filter))
+        .with(crate::record::logs::KeepLayer)
         .try_init();
 }
 

@@ -49,7 +49,7 @@ fn playing(plan: Plan, path: Option<std::path::PathBuf>) -> bevy_app::App {
         record.after(tractor_crab::app::ControlSystems::Transmit),
     );
     app.world_mut()
-        .write_message(tractor_crab::world::SetGameState(
+        .write_message(tractor_crab::world::SetGameState::operator(
             tractor_crab::world::GameState::Normal,
         ));
     app.update();

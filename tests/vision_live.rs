@@ -84,7 +84,7 @@ fn app() -> (bevy_app::App, Sender<Receiver<Mat>>, Sender<Mat>) {
     app.init_resource::<Sent>()
         .add_systems(bevy_app::PostUpdate, record.after(ControlSystems::Transmit));
     app.world_mut()
-        .write_message(SetGameState(GameState::Normal));
+        .write_message(SetGameState::operator(GameState::Normal));
     app.update();
     (app, cameras, camera)
 }

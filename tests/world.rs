@@ -315,7 +315,7 @@ fn kickoff_becomes_normal_once_the_ball_moves() {
     frame(&mut app, Some(DVec2::ZERO), vec![]);
     assert_eq!(*app.world().resource::<GameState>(), GameState::Stopped);
     app.world_mut()
-        .write_message(SetGameState(GameState::Kickoff(Team::Us)));
+        .write_message(SetGameState::operator(GameState::Kickoff(Team::Us)));
     frame(&mut app, Some(DVec2::ZERO), vec![]);
     assert_eq!(
         *app.world().resource::<GameState>(),

@@ -28,6 +28,7 @@ pub fn play_all(
     matches: u32,
     jobs: usize,
     progress: bool,
+    record: Option<&super::record::SimRecordFlags>,
 ) -> Result<Vec<MatchResult>> {
     let bar = if progress {
         indicatif::ProgressBar::new(u64::from(matches))
@@ -53,7 +54,8 @@ pub fn play_all(
                     }
                     let mut config = base.clone();
                     config.seed = seed + i as u64;
-                    let result = play(config).map_err(|e| e.to_string());
+                    let spec = record.and_then(|r| super::record::sim_spec(r, config.seed));
+                    let result = play(config, spec.as_ref()).map_err(|e| format!("{e:#}"));
                     if let Ok(mut r) = results.lock() {
                         r[i] = Some(result);
                     }
@@ -72,13 +74,38 @@ pub fn play_all(
         .map_err(|e| anyhow::anyhow!("a match failed: {e}"))
 }
 
-/// Play one match to the end.
-pub fn play(config: MatchConfig) -> Result<MatchResult, crate::vision::VisionError> {
+/// Play one match to the end, recorded to `record` if given.
+pub fn play(
+    config: MatchConfig,
+    record: Option<&crate::record::plugin::RecordSpec>,
+) -> Result<MatchResult> {
     let (seed, ours) = (config.seed, config.our_color);
+    let recording = match record {
+        Some(spec) => {
+            let info = super::record::sim_info(&config);
+            let plan = crate::plan::reload::ActivePlan::new(config.ours.clone(), None);
+            Some(crate::record::plugin::RecordPlugin::start(
+                spec,
+                &info,
+                Some(&plan),
+                0,
+            )?)
+        }
+        None => None,
+    };
     let mut m = Match::new(config)?;
+    if let Some(frames) = recording.as_ref().and_then(|_| m.camera.share_frames()) {
+        m.teams[0]
+            .app
+            .insert_resource(crate::vision::plugin::FrameFeed(frames));
+    }
+    if let Some(r) = recording {
+        m.record(r);
+    }
     while !m.over() {
         m.tick();
     }
+    m.finish_recording()?;
     Ok(MatchResult {
         seed,
         ours,

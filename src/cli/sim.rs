@@ -97,6 +97,9 @@ pub struct SimArgs {
     /// Run a drill instead of matches.
     #[arg(long, value_enum)]
     pub drill: Option<Drill>,
+    /// Recording each match.
+    #[command(flatten)]
+    pub record: super::record::SimRecordFlags,
     /// Shots of the shots drill (1 to 100000).
     #[arg(long, value_name = "N", default_value_t = 50, allow_negative_numbers = true,
           value_parser = super::ranges::whole::<u32>(super::ranges::COUNT.0, super::ranges::COUNT.1))]
@@ -185,6 +188,15 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     // Edits to our plan (and the files it extends) are taken in as in a real match.
     config.ours_path = Some(ours.clone());
     let ours_color = config.our_color;
+    let recording = match cli.record.spec() {
+        Some(spec) => {
+            let info = super::record::sim_info(&config);
+            let plan =
+                crate::plan::reload::ActivePlan::new(config.ours.clone(), Some(ours.clone()));
+            Some(super::record::start(&spec, &info, Some(&plan), 0)?)
+        }
+        None => None,
+    };
     println!(
         "simulated match: {} ({:?}) against {} ({:?}), seed {}, {} s halves, {speed}x real time, camera {:?}",
         ours.display(),
@@ -196,16 +208,23 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
         config.camera
     );
     let mut m = Match::new(config)?;
-    if let Some(c) = super::start_console(cli)? {
-        // In frames mode the console shows the simulated camera's frames.
-        if let Some(frames) = m.camera.share_frames() {
-            m.teams[0]
-                .app
-                .insert_resource(crate::vision::plugin::FrameFeed(frames));
-        }
+    let console = super::start_console(cli)?;
+    // In frames mode the console and the recording show the simulated
+    // camera's frames.
+    if (console.is_some() || recording.is_some())
+        && let Some(frames) = m.camera.share_frames()
+    {
+        m.teams[0]
+            .app
+            .insert_resource(crate::vision::plugin::FrameFeed(frames));
+    }
+    if let Some(c) = console {
         m.teams[0]
             .app
             .add_plugins(crate::console::plugin::ConsolePlugin::new(c));
+    }
+    if let Some(r) = recording {
+        m.record(r);
     }
     let tty = std::io::stdout().is_terminal();
     let started = Instant::now();
@@ -272,6 +291,9 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
         println!();
     }
     print_table(&[(m.stats.clone(), ours_color)], ours_color);
+    if let Err(e) = m.finish_recording() {
+        tracing::warn!("{e}");
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -316,7 +338,17 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
         args.seed,
         args.seed + u64::from(args.matches) - 1
     );
-    let results = play_all(&base, args.seed, args.matches, jobs, true)?;
+    if let Some(dir) = &args.record.record {
+        super::record::sim_dir(dir)?;
+    }
+    let results = play_all(
+        &base,
+        args.seed,
+        args.matches,
+        jobs,
+        true,
+        Some(&args.record),
+    )?;
     let rows: Vec<(MatchStats, TeamColor)> =
         results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
     let summary = Summary::of(&rows);

@@ -288,7 +288,7 @@ pub fn run(args: &SweepRun<'_>, ours: &Path, theirs: &Path, base: MatchConfig) -
             ours: plan,
             ..base.clone()
         };
-        let results = play_all(&config, args.seed, args.matches, jobs, false)?;
+        let results = play_all(&config, args.seed, args.matches, jobs, false, None)?;
         let stats: Vec<(MatchStats, TeamColor)> =
             results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
         rows.push(Row {

@@ -37,12 +37,58 @@ struct FaultPair {
     inbound: FaultInjector,
 }
 
+/// What a tapped line was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineKind {
+    /// A new packet, out.
+    Packet,
+    /// A packet sent again, out.
+    Resend,
+    /// An acknowledgement, in.
+    Ack,
+    /// A debug message, in.
+    Debug,
+    /// An error message, in.
+    Error,
+    /// Anything else that came in.
+    Corrupted,
+}
+
+impl LineKind {
+    /// Its name in the recording.
+    pub fn name(self) -> &'static str {
+        match self {
+            LineKind::Packet => "packet",
+            LineKind::Resend => "resend",
+            LineKind::Ack => "ack",
+            LineKind::Debug => "debug",
+            LineKind::Error => "error",
+            LineKind::Corrupted => "corrupted",
+        }
+    }
+
+    /// Whether the line went out to the robot.
+    pub fn outbound(self) -> bool {
+        matches!(self, LineKind::Packet | LineKind::Resend)
+    }
+}
+
+/// A line the radio sent or heard, kept for a recording.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Tapped {
+    /// What it was.
+    pub kind: LineKind,
+    /// The line, as written or read.
+    pub line: Vec<u8>,
+}
+
 /// One robot's radio.
 pub struct Radio {
     link: Link,
     endpoint: Box<dyn Endpoint>,
     faults: Option<FaultPair>,
     connected: bool,
+    tapped: Option<Vec<Tapped>>,
 }
 
 impl std::fmt::Debug for Radio {
@@ -62,6 +108,26 @@ impl Radio {
             endpoint,
             faults: None,
             connected: true,
+            tapped: None,
+        }
+    }
+
+    /// Keep every line sent and heard from now on, for [`Radio::take_tapped`].
+    pub fn tap(&mut self) {
+        self.tapped.get_or_insert_with(Vec::new);
+    }
+
+    /// The lines kept since the last call (none unless [`Radio::tap`]ped).
+    pub fn take_tapped(&mut self) -> Vec<Tapped> {
+        self.tapped.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    fn keep(&mut self, kind: LineKind, line: &[u8]) {
+        if let Some(t) = self.tapped.as_mut() {
+            t.push(Tapped {
+                kind,
+                line: line.to_vec(),
+            });
         }
     }
 
@@ -91,6 +157,7 @@ impl Radio {
         now: Duration,
     ) -> Result<Checksum, CommsError> {
         let line = self.link.send(instructions, now)?;
+        self.keep(LineKind::Packet, &line);
         self.out(line, now);
         Ok(self
             .link
@@ -108,6 +175,7 @@ impl Radio {
     /// Resend what is due and let delayed lines through; call every tick.
     pub fn transmit(&mut self, now: Duration) {
         if let Some(line) = self.link.poll(now) {
+            self.keep(LineKind::Resend, &line);
             self.out(line, now);
         }
         if let Some(f) = self.faults.as_mut() {
@@ -138,6 +206,7 @@ impl Radio {
                 Inbound::Back => {
                     self.connected = true;
                     if let Some(line) = self.link.resend(now) {
+                        self.keep(LineKind::Resend, &line);
                         self.out(line, now);
                     }
                     events.push(RadioEvent::Back);
@@ -152,6 +221,18 @@ impl Radio {
 
     /// Make sense of one line from the robot.
     fn hear(&mut self, line: &[u8], now: Duration) -> Option<RadioEvent> {
+        let event = self.understand(line, now);
+        let kind = match &event {
+            None | Some(RadioEvent::Delivered(_)) => LineKind::Ack,
+            Some(RadioEvent::Debug(_)) => LineKind::Debug,
+            Some(RadioEvent::Error(_)) => LineKind::Error,
+            Some(_) => LineKind::Corrupted,
+        };
+        self.keep(kind, line);
+        event
+    }
+
+    fn understand(&mut self, line: &[u8], now: Duration) -> Option<RadioEvent> {
         let robot = self.link.target();
         match decode(line) {
             Ok(Message::Ack(ack)) if ack.target == Address::Computer => self
@@ -249,6 +330,37 @@ mod tests {
             ),
             (Some("hello"), Some("oops"), 2)
         );
+    }
+
+    #[test]
+    fn a_tapped_radio_keeps_every_line_out_and_in_with_what_it_was() {
+        let (mut radio, robot, mut fw) = rig();
+        radio.send(&[Instruction::Strait(100)], ms(0)).unwrap();
+        assert!(radio.take_tapped().is_empty(), "not tapped yet");
+        radio.tap();
+        radio.send(&[Instruction::Strait(200)], ms(10)).unwrap();
+        serve(&robot, &mut fw, 10);
+        robot.send_raw(Packet::message(Address::Debug, Address::Defender, "hi").to_line());
+        robot.send_raw(b"noise\r\n".to_vec());
+        radio.ingest(ms(20));
+        // Nothing answers the next one: it is sent again.
+        radio.send(&[Instruction::Strait(300)], ms(30)).unwrap();
+        radio.transmit(ms(5_000));
+        let kinds: Vec<LineKind> = radio.take_tapped().iter().map(|t| t.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                LineKind::Packet,
+                // The acks of the packet sent before the tap, and of this one.
+                LineKind::Ack,
+                LineKind::Ack,
+                LineKind::Debug,
+                LineKind::Corrupted,
+                LineKind::Packet,
+                LineKind::Resend
+            ]
+        );
+        assert!(radio.take_tapped().is_empty(), "taken");
     }
 
     #[test]

@@ -25,7 +25,7 @@ use crate::schedule::ControlSystems;
 use crate::world::systems::OurColor;
 use crate::world::{
     Ball, Controlled, Detections, GameState, Heading, Pitch, Pose, Robot, SetGameState, Sides,
-    SwitchSides, Tracking, Velocity,
+    StateSource, SwitchSides, Tracking, Velocity,
 };
 
 /// A running console: where it listens, and its end of the channels.
@@ -174,7 +174,7 @@ pub fn apply_console_requests(
         tracing::info!("console: {request:?}");
         match request {
             Control::Set(s) => {
-                states.write(SetGameState(s));
+                states.write(SetGameState(s, StateSource::Console));
             }
             Control::Switch => {
                 switches.write(SwitchSides);

@@ -28,7 +28,8 @@ use crate::plan::reload::ActivePlan;
 use crate::protocol::Address;
 use crate::schedule::headless_app;
 use crate::world::{
-    GameState, Pitch, PlateColor, SetGameState, Side, SwitchSides, Team, TeamColor, WorldParams,
+    GameState, Pitch, PlateColor, SetGameState, Side, StateSource, SwitchSides, Team, TeamColor,
+    WorldParams,
 };
 
 /// Physics step, ms.
@@ -290,6 +291,32 @@ impl Match {
         Ok(m)
     }
 
+    /// Record our team's side of the match with `plugin`.
+    pub fn record(&mut self, plugin: crate::record::plugin::RecordPlugin) {
+        self.teams[0].app.add_plugins(plugin);
+    }
+
+    /// Finish the recording, if there is one, with the score and the goals
+    /// each team scored against itself.
+    pub fn finish_recording(&mut self) -> Result<(), crate::record::RecordError> {
+        let ours = self.teams[0].color;
+        let (us, them) = if ours == TeamColor::Blue {
+            (0, 1)
+        } else {
+            (1, 0)
+        };
+        let result = [
+            ("goals_for", self.stats.goals[us]),
+            ("goals_against", self.stats.goals[them]),
+            ("own_goals", self.stats.own_goals[us]),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .chain([("seconds".to_string(), format!("{:.2}", self.now()))])
+        .collect();
+        crate::record::plugin::finish(&mut self.teams[0].app, result)
+    }
+
     /// Simulated time, s.
     pub fn now(&self) -> f64 {
         self.now_ms as f64 / 1000.0
@@ -352,7 +379,9 @@ impl Match {
             } else {
                 flip(state)
             };
-            t.app.world_mut().write_message(SetGameState(s));
+            t.app
+                .world_mut()
+                .write_message(SetGameState(s, StateSource::Referee));
         }
     }
 

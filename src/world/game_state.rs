@@ -37,9 +37,53 @@ impl GameState {
     }
 }
 
-/// A request to change the game state (from the operator or a referee).
+/// Who changes the game state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum StateSource {
+    /// The operator at the terminal.
+    #[default]
+    Operator,
+    /// The web console.
+    Console,
+    /// A referee (the simulator's).
+    Referee,
+    /// A restart that ended because the ball moved.
+    BallMoved,
+}
+
+impl StateSource {
+    /// Its name in the recording.
+    pub fn name(self) -> &'static str {
+        match self {
+            StateSource::Operator => "operator",
+            StateSource::Console => "console",
+            StateSource::Referee => "referee",
+            StateSource::BallMoved => "ball moved",
+        }
+    }
+}
+
+/// A request to change the game state, and who asks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Message)]
-pub struct SetGameState(pub GameState);
+pub struct SetGameState(pub GameState, pub StateSource);
+
+impl SetGameState {
+    /// The operator's request for `state`.
+    pub fn operator(state: GameState) -> SetGameState {
+        SetGameState(state, StateSource::Operator)
+    }
+}
+
+/// A change of the game state that took effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Message)]
+pub struct GameStateChanged {
+    /// The state before.
+    pub from: GameState,
+    /// The state now.
+    pub to: GameState,
+    /// Who changed it.
+    pub by: StateSource,
+}
 
 /// Where the ball was when a restart began.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Resource)]

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 pub use filter::{Freshness, Track, TrackParams};
 pub use frames::{Sides, SwitchSides};
-pub use game_state::{GameState, SetGameState, Team};
+pub use game_state::{GameState, GameStateChanged, SetGameState, StateSource, Team};
 pub use pitch::Pitch;
 pub use systems::{OurColor, WorldPlugin, WorldSystems};
 

@@ -16,7 +16,7 @@ use tracing::Level;
 
 use super::control::{Control, allowed};
 use super::frames::SwitchSides;
-use super::game_state::{GameState, SetGameState, Team};
+use super::game_state::{GameState, SetGameState, StateSource, Team};
 use crate::schedule::ControlSystems;
 use crate::shutdown::{StopReason, StopSwitch};
 
@@ -176,7 +176,7 @@ pub fn apply_operator_commands(
         match command {
             Ok(Some(OperatorCommand::Set(s))) => {
                 now = s;
-                states.write(SetGameState(s));
+                states.write(SetGameState(s, StateSource::Operator));
             }
             Ok(Some(OperatorCommand::Switch)) => {
                 switches.write(SwitchSides);

@@ -12,7 +12,9 @@ use glam::DVec2;
 
 use super::filter::Freshness;
 use super::frames::{Sides, SwitchSides};
-use super::game_state::{self, GameState, RestartSpot, SetGameState};
+use super::game_state::{
+    self, GameState, GameStateChanged, RestartSpot, SetGameState, StateSource,
+};
 use super::{
     Ball, Controlled, Detections, Goal, Heading, Pitch, PlateColor, Pose, Robot, Side, TeamColor,
     Tracking, Velocity, WorldParams,
@@ -51,6 +53,7 @@ impl Plugin for WorldPlugin {
             .init_resource::<RestartSpot>()
             .add_message::<Detections>()
             .add_message::<SetGameState>()
+            .add_message::<GameStateChanged>()
             .add_message::<SwitchSides>()
             .add_systems(Startup, spawn_world)
             .add_systems(
@@ -254,15 +257,21 @@ fn update(
 /// Apply game-state requests, remembering where the ball was for restarts.
 pub fn apply_game_state(
     mut requests: MessageReader<SetGameState>,
+    mut changed: MessageWriter<GameStateChanged>,
     mut state: ResMut<GameState>,
     mut spot: ResMut<RestartSpot>,
     balls: Query<(&Pose, &Tracking), With<Ball>>,
 ) {
-    for SetGameState(next) in requests.read() {
-        if *next != *state {
+    for &SetGameState(next, by) in requests.read() {
+        if next != *state {
             tracing::info!("game state: {:?} -> {next:?}", *state);
+            changed.write(GameStateChanged {
+                from: *state,
+                to: next,
+                by,
+            });
         }
-        *state = *next;
+        *state = next;
         spot.0 = balls
             .iter()
             .find(|(_, t)| t.freshness != Freshness::Unseen)
@@ -272,6 +281,7 @@ pub fn apply_game_state(
 
 /// A kickoff or penalty becomes normal play once the ball has moved.
 pub fn end_restart_when_ball_moves(
+    mut changed: MessageWriter<GameStateChanged>,
     mut state: ResMut<GameState>,
     mut spot: ResMut<RestartSpot>,
     params: Res<WorldParams>,
@@ -290,6 +300,11 @@ pub fn end_restart_when_ball_moves(
     let next = game_state::after_ball_moved(*state, spot.0, ball, params.restart_moved);
     if next != *state {
         tracing::info!("game state: {:?} -> {next:?} (the ball moved)", *state);
+        changed.write(GameStateChanged {
+            from: *state,
+            to: next,
+            by: StateSource::BallMoved,
+        });
         *state = next;
         spot.0 = None;
     }

@@ -1,0 +1,141 @@
+//! The recording's own thread: the control tick hands over plain copies of its facts, and encoding, compression, writing and the once-a-second flush happen off it.
+//!
+//! A slow or full disk then never holds up a tick. The thread keeps the
+//! order messages were handed over in, ends a chunk once a second whether
+//! messages come or not, and finishes the file when [`Background::finish`]
+//! is called or the handle is dropped. A run killed with SIGKILL loses what
+//! was handed over but not yet flushed: under a second.
+
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
+
+use super::file::{FLUSH_EVERY, RecordError, Recording};
+use super::items::{Item, encode};
+
+// Nearly every command is an item; boxing them would allocate per item to
+// save room on the rare metadata record.
+#[allow(clippy::large_enum_variant)]
+enum Cmd {
+    Item(Item),
+    Metadata(String, BTreeMap<String, String>),
+}
+
+/// Messages waiting for the thread, at most; more are dropped and counted
+/// (the thread is behind only if the disk is).
+pub const BACKLOG: usize = 65_536;
+
+/// A recording written on its own thread.
+#[derive(Debug)]
+pub struct Background {
+    tx: Option<Sender<Cmd>>,
+    thread: Option<JoinHandle<Result<u64, RecordError>>>,
+    dropped: u64,
+}
+
+impl Background {
+    /// Write `recording` on a new thread, its clock starting at `epoch_ns`.
+    pub fn spawn<W: Write + Seek + Send + 'static>(
+        recording: Recording<W>,
+        epoch_ns: u64,
+    ) -> Background {
+        let (tx, rx) = crossbeam_channel::bounded(BACKLOG);
+        let thread = std::thread::Builder::new()
+            .name("crab-record".into())
+            .spawn(move || run(recording, &rx, epoch_ns))
+            .ok();
+        Background {
+            tx: thread.is_some().then_some(tx),
+            thread,
+            dropped: 0,
+        }
+    }
+
+    /// Hand over one thing to record.
+    pub fn send(&mut self, item: Item) {
+        let Some(tx) = &self.tx else {
+            return;
+        };
+        if tx.try_send(Cmd::Item(item)).is_err() {
+            self.dropped += 1;
+        }
+    }
+
+    /// Hand over a metadata record.
+    pub fn metadata(&mut self, name: &str, pairs: BTreeMap<String, String>) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(Cmd::Metadata(name.to_string(), pairs));
+        }
+    }
+
+    /// Messages the thread could not take in time.
+    pub fn dropped(&self) -> u64 {
+        self.dropped
+    }
+
+    /// Finish the file and wait for it: the messages written.
+    pub fn finish(mut self) -> Result<u64, RecordError> {
+        self.stop()
+    }
+
+    fn stop(&mut self) -> Result<u64, RecordError> {
+        drop(self.tx.take());
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            _ => Ok(0),
+        }
+    }
+}
+
+impl Drop for Background {
+    fn drop(&mut self) {
+        if let Err(e) = self.stop() {
+            tracing::warn!("{e}");
+        }
+    }
+}
+
+fn run<W: Write + Seek>(
+    mut rec: Recording<W>,
+    rx: &Receiver<Cmd>,
+    epoch_ns: u64,
+) -> Result<u64, RecordError> {
+    loop {
+        let wait = FLUSH_EVERY.saturating_sub(Duration::from_millis(1));
+        match rx.recv_timeout(wait) {
+            Ok(Cmd::Item(item)) => {
+                if let Some((topic, log_ns, publish_ns, data)) = encode(item, epoch_ns) {
+                    rec.write(topic, log_ns, publish_ns, &data);
+                }
+            }
+            Ok(Cmd::Metadata(name, pairs)) => rec.metadata(&name, pairs),
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+        rec.tick(Instant::now());
+    }
+    let written = rec.written();
+    rec.finish().map(|()| written)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Cursor;
+    use std::path::Path;
+
+    use super::*;
+
+    #[test]
+    fn every_message_handed_over_is_written_before_finish_returns() {
+        let rec = Recording::new(Cursor::new(Vec::new()), Path::new("bg.mcap"), &[]).unwrap();
+        let mut bg = Background::spawn(rec, 0);
+        for i in 0..500u64 {
+            bg.send(Item::World(i as f64, [None; 5]));
+        }
+        bg.metadata("result", BTreeMap::new());
+        assert_eq!(bg.finish().unwrap(), 500);
+    }
+}

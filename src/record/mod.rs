@@ -1,0 +1,17 @@
+//! Recording a match to MCAP: detections, the world, game state, decisions, radio, log lines and camera frames on one file, readable while it grows.
+//!
+//! [`file`] is the writer and its rules (a chunk a second, a full disk
+//! stops the recording and not the match), [`channels`] the topics and
+//! their messages, [`scene`] the Foxglove 3D scene, [`plugin`] the systems
+//! that write each tick. docs/recording.md is the user's page.
+
+pub mod background;
+pub mod channels;
+pub mod file;
+pub mod items;
+pub mod logs;
+pub mod plugin;
+pub mod scene;
+
+pub use channels::Topic;
+pub use file::{RecordError, Recording};
