@@ -82,6 +82,12 @@ impl Background {
     }
 
     fn stop(&mut self) -> Result<u64, RecordError> {
+        if self.dropped > 0 && self.tx.is_some() {
+            tracing::warn!(
+                "recording: {} messages left out, the recording thread was behind",
+                self.dropped
+            );
+        }
         drop(self.tx.take());
         match self.thread.take().map(JoinHandle::join) {
             Some(Ok(result)) => result,

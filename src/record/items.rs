@@ -6,7 +6,7 @@ use super::channels::{
     DecisionMsg, DetectionsMsg, GameStateMsg, RadioMsg, Topic, TrackMsg, WorldMsg,
 };
 use super::logs::LogLine;
-use super::scene::{SceneView, scene};
+use super::scene::{SceneView, scene, timestamp};
 use crate::world::{Detections, Freshness, PlateColor, TeamColor};
 
 /// Which tracked object.
@@ -91,10 +91,6 @@ fn round(x: f64, places: i32) -> f64 {
 /// Nanoseconds on the recording's clock of `s` seconds on the match's.
 pub fn ns(epoch_ns: u64, s: f64) -> u64 {
     epoch_ns + (s.max(0.0) * 1e9).round() as u64
-}
-
-fn timestamp(ns: u64) -> foxglove::messages::Timestamp {
-    foxglove::messages::Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
 fn json(v: &impl serde::Serialize) -> Option<Vec<u8>> {

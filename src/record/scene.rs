@@ -121,12 +121,14 @@ fn sphere(p: DVec2, diameter_m: f64, c: Option<Color>) -> SpherePrimitive {
     }
 }
 
+/// Foxglove's timestamp of `ns` nanoseconds.
+pub fn timestamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
 /// The scene of `view` at `ns` on the recording's clock.
 pub fn scene(view: &SceneView, ns: u64) -> SceneUpdate {
-    let at = Some(Timestamp::new(
-        (ns / 1_000_000_000) as u32,
-        (ns % 1_000_000_000) as u32,
-    ));
+    let at = Some(timestamp(ns));
     let mut entities = Vec::new();
     let (l, w) = (view.pitch.x / 2.0, view.pitch.y / 2.0);
     let g = view.goal_mouth / 2.0;

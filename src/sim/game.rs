@@ -300,11 +300,10 @@ impl Match {
     /// each team scored against itself.
     pub fn finish_recording(&mut self) -> Result<(), crate::record::RecordError> {
         let ours = self.teams[0].color;
-        let (us, them) = if ours == TeamColor::Blue {
-            (0, 1)
-        } else {
-            (1, 0)
-        };
+        let (us, them) = (
+            super::referee::index(ours),
+            super::referee::index(ours.other()),
+        );
         let result = [
             ("goals_for", self.stats.goals[us]),
             ("goals_against", self.stats.goals[them]),
