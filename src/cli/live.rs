@@ -102,6 +102,7 @@ pub fn run(cli: &Cli) -> Result<ExitCode> {
                 seed: None,
                 pitch_ron: ron::to_string(&setup.pitch.spec).unwrap_or_default(),
                 world_ron: ron::to_string(&setup.params).unwrap_or_default(),
+                extensions,
             };
             Some(record::start(
                 &spec,

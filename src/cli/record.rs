@@ -112,5 +112,6 @@ pub fn sim_info(config: &crate::sim::game::MatchConfig) -> crate::record::plugin
         seed: Some(config.seed),
         pitch_ron: ron::to_string(&config.pitch.spec).unwrap_or_default(),
         world_ron: ron::to_string(&config.world).unwrap_or_default(),
+        extensions: config.sim.extensions,
     }
 }

@@ -250,8 +250,11 @@ pub struct GameStateMsg {
     /// The state now (`kickoff us`).
     pub to: String,
     /// Who changed it: `start`, `operator`, `console`, `referee` or
-    /// `ball moved` (a restart that ended).
+    /// `ball moved` (a restart that ended); `switch` when only the ends
+    /// changed.
     pub by: String,
+    /// The side our goal is on from now: `left` or `right`.
+    pub our_goal: String,
 }
 
 /// One decision of one of our robots, with why.

@@ -57,6 +57,9 @@ pub struct MatchInfo {
     pub pitch_ron: String,
     /// The world parameters, as RON.
     pub world_ron: String,
+    /// Whether our robots' links send the extension instructions (the
+    /// planner reads it, so replay needs it).
+    pub extensions: bool,
 }
 
 /// The recording of this app's match.
@@ -68,8 +71,9 @@ pub struct Recorder {
     last_scene: Option<f64>,
     last_pitch: Option<f64>,
     started: bool,
-    decided: BTreeMap<crate::protocol::Address, f64>,
+    decided: NewDecisions,
     ours: TeamColor,
+    our_goal: Option<crate::world::Side>,
 }
 
 impl std::fmt::Debug for Recorder {
@@ -127,6 +131,7 @@ impl RecordPlugin {
         crab.insert("our_goal".into(), info.our_goal.clone());
         crab.insert("pitch".into(), info.pitch_ron.clone());
         crab.insert("world".into(), info.world_ron.clone());
+        crab.insert("extensions".into(), info.extensions.to_string());
         crab.insert("frames_fps".into(), spec.frames_fps.to_string());
         crab.insert("epoch_ns".into(), epoch_ns.to_string());
         let mut plan_record = BTreeMap::new();
@@ -153,8 +158,9 @@ impl RecordPlugin {
                 last_scene: None,
                 last_pitch: None,
                 started: false,
-                decided: BTreeMap::new(),
+                decided: NewDecisions::default(),
                 ours,
+                our_goal: None,
             })),
         })
     }
@@ -199,36 +205,61 @@ pub fn finish(app: &mut App, result: BTreeMap<String, String>) -> Result<(), Rec
     r.rec.finish().map(|_| ())
 }
 
-/// The game state at the start, then each change with who made it.
+/// The game state at the start, then each change with who made it, and
+/// each switch of ends.
 pub fn record_game_state(
     time: Res<Time>,
     state: Res<GameState>,
+    sides: Res<Sides>,
     mut changes: MessageReader<GameStateChanged>,
     mut r: ResMut<Recorder>,
 ) {
     let tick = time.elapsed_secs_f64();
+    let our_goal = side_name(sides.our_goal);
     if !r.started {
         r.started = true;
+        r.our_goal = Some(sides.our_goal);
         let msg = GameStateMsg {
             tick,
             from: None,
             to: state_words(*state).to_string(),
             by: "start".to_string(),
+            our_goal,
         };
         r.send(Item::GameState(msg));
         // Changes this first tick are in the state already.
         changes.clear();
         return;
     }
-    for c in changes.read() {
+    let changes: Vec<GameStateChanged> = changes.read().copied().collect();
+    if r.our_goal != Some(sides.our_goal) {
+        r.our_goal = Some(sides.our_goal);
+        // Ends switch in Smooth, before any change of state in Assess.
+        let before = changes.first().map_or(*state, |c| c.from);
+        let msg = GameStateMsg {
+            tick,
+            from: Some(state_words(before).to_string()),
+            to: state_words(before).to_string(),
+            by: "switch".to_string(),
+            our_goal: our_goal.clone(),
+        };
+        r.send(Item::GameState(msg));
+    }
+    for c in changes {
         let msg = GameStateMsg {
             tick,
             from: Some(state_words(c.from).to_string()),
             to: state_words(c.to).to_string(),
             by: c.by.name().to_string(),
+            our_goal: our_goal.clone(),
         };
         r.send(Item::GameState(msg));
     }
+}
+
+/// `left` or `right`.
+pub fn side_name(side: crate::world::Side) -> String {
+    format!("{side:?}").to_lowercase()
 }
 
 /// Each frame's detections as the world model took them in.
@@ -250,38 +281,57 @@ pub fn record_decisions(
     mut r: ResMut<Recorder>,
 ) {
     let tick = time.elapsed_secs_f64();
-    for (c, last, clock) in &robots {
-        let (Some(at), Some(e)) = (last.at, last.explanation.as_ref()) else {
-            continue;
-        };
-        if r.decided.get(&c.link) == Some(&at) {
-            continue;
-        }
-        r.decided.insert(c.link, at);
-        let msg = DecisionMsg {
-            tick,
-            robot: c.link.to_string(),
-            departure: clock.departure.map(|d| d.describe().to_string()),
-            role: e.role.to_string(),
-            goal: e.goal.to_string(),
-            rule: e.rule,
-            rule_file: e.rule_file.to_string(),
-            rule_line: e.rule_line,
-            considered: e
-                .considered
-                .iter()
-                .map(|k| {
-                    (
-                        k.action.to_string(),
-                        k.failed.as_ref().map(|f| f.to_string()),
-                    )
-                })
-                .collect(),
-            action: e.action.map(str::to_string),
-            instructions: e.instructions.to_string(),
-            next_at: clock.next_at,
-        };
+    for msg in r.decided.take(tick, robots) {
         r.send(Item::Decision(msg));
+    }
+}
+
+/// Which decisions were seen already: the recorder and replay take each
+/// new one once, as a [`DecisionMsg`].
+#[derive(Debug, Clone, Default)]
+pub struct NewDecisions(BTreeMap<crate::protocol::Address, f64>);
+
+impl NewDecisions {
+    /// The decisions made since the last call, at `tick`.
+    pub fn take<'a>(
+        &mut self,
+        tick: f64,
+        robots: impl IntoIterator<Item = (&'a Controlled, &'a LastDecision, &'a DecisionClock)>,
+    ) -> Vec<DecisionMsg> {
+        let mut out = Vec::new();
+        for (c, last, clock) in robots {
+            let (Some(at), Some(e)) = (last.at, last.explanation.as_ref()) else {
+                continue;
+            };
+            if self.0.get(&c.link) == Some(&at) {
+                continue;
+            }
+            self.0.insert(c.link, at);
+            out.push(DecisionMsg {
+                tick,
+                robot: c.link.to_string(),
+                departure: clock.departure.map(|d| d.describe().to_string()),
+                role: e.role.to_string(),
+                goal: e.goal.to_string(),
+                rule: e.rule,
+                rule_file: e.rule_file.to_string(),
+                rule_line: e.rule_line,
+                considered: e
+                    .considered
+                    .iter()
+                    .map(|k| {
+                        (
+                            k.action.to_string(),
+                            k.failed.as_ref().map(|f| f.to_string()),
+                        )
+                    })
+                    .collect(),
+                action: e.action.map(str::to_string),
+                instructions: e.instructions.to_string(),
+                next_at: clock.next_at,
+            });
+        }
+        out
     }
 }
 
