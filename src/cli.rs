@@ -135,7 +135,7 @@ pub enum Command {
     Calibrate(calibrate::CalibrateCommand),
     /// Play simulated matches headless, in parallel, or run a drill.
     Sim(Box<sim::SimArgs>),
-    /// Summarise a recording (`--info`; replaying it through a plan is not built yet).
+    /// Replay a recording through a plan and list the decisions that differ, or summarise it (`--info`).
     Replay(replay::ReplayArgs),
 }
 
@@ -393,27 +393,38 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
 /// default address in use is a warning (the match goes on without it); an
 /// address given that cannot be bound is an error.
 pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console>> {
-    use crate::console::{ConsoleConfig, ConsoleError, DEFAULT_ADDR, plugin::Console};
     if cli.no_console {
         return Ok(None);
     }
-    let asked = cli.console.is_some();
-    let addr = match cli.console {
+    // Colour calibration from the console saves to the pitch in use.
+    let pitch_file = match cli.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
+        PitchRef::Builtin(n) => crate::vision::calibrate::pitch_file(*n),
+        PitchRef::File(path) => path.clone(),
+    };
+    console_at(cli.console, cli.console_token.clone(), Some(pitch_file))
+}
+
+/// Start a console on `addr` (none: the default address, where a failure
+/// is only a warning) with `token`, saving colours to `pitch_file`.
+pub fn console_at(
+    addr: Option<std::net::SocketAddr>,
+    token: Option<String>,
+    pitch_file: Option<PathBuf>,
+) -> Result<Option<crate::console::plugin::Console>> {
+    use crate::console::{ConsoleConfig, ConsoleError, DEFAULT_ADDR, plugin::Console};
+    let asked = addr.is_some();
+    let addr = match addr {
         Some(a) => a,
         None => DEFAULT_ADDR.parse()?,
     };
-    let mut config = ConsoleConfig::new(addr, cli.console_token.clone()).map_err(|e| match e {
+    let mut config = ConsoleConfig::new(addr, token).map_err(|e| match e {
         ConsoleError::NeedsToken(_) => {
             anyhow::anyhow!("--console {e}: give --console-token TOKEN, or bind 127.0.0.1")
         }
         ConsoleError::BadToken => anyhow::anyhow!("--console-token: {e}"),
         other => anyhow::Error::from(other).context(format!("--console {addr}")),
     })?;
-    // Colour calibration from the console saves to the pitch in use.
-    config.pitch_file = Some(match cli.pitch.as_ref().unwrap_or(&PitchRef::Builtin(0)) {
-        PitchRef::Builtin(n) => crate::vision::calibrate::pitch_file(*n),
-        PitchRef::File(path) => path.clone(),
-    });
+    config.pitch_file = pitch_file;
     match Console::start(&config) {
         Ok(c) => {
             println!("operator console: {}", c.url(config.token.as_deref()));
@@ -433,8 +444,9 @@ pub fn start_console(cli: &Cli) -> Result<Option<crate::console::plugin::Console
 /// Run what the command line asks for; `Err` means exit status 2.
 pub fn run(cli: Cli) -> Result<ExitCode> {
     let levels: Vec<_> = if cli.logging.is_empty() {
-        if matches!(cli.command, Some(Command::Sim(_))) {
-            // Many matches at once: their game-state changes would bury the table.
+        if matches!(cli.command, Some(Command::Sim(_) | Command::Replay(_))) {
+            // Many matches at once, or a whole match replayed in seconds:
+            // their game-state changes would bury the table.
             vec![tracing::Level::WARN, tracing::Level::ERROR]
         } else {
             crate::logging::DEFAULT_LEVELS.to_vec()

@@ -69,6 +69,28 @@ pub fn load_overriding(
     compile::compile_files(&chain, &actions::built_in_vocabulary())
 }
 
+/// Compile a plan from its files' names and texts, base first, as a
+/// recording keeps them: nothing is read from disk, and no file is watched.
+pub fn compile_texts(files: &[(String, String)]) -> Result<(Plan, Vec<Warning>), AssetError> {
+    let Some((origin, _)) = files.last() else {
+        return Err(AssetError::Io {
+            path: "the recorded plan".into(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "it has no files"),
+        });
+    };
+    let mut chain = Vec::with_capacity(files.len());
+    for (name, text) in files {
+        if text.len() as u64 > files::MAX_PLAN_BYTES {
+            return Err(AssetError::TooBig {
+                path: origin.into(),
+                limit: files::MAX_PLAN_BYTES,
+            });
+        }
+        chain.push(files::parse(text.clone(), name.clone(), None)?);
+    }
+    compile::compile_files(&chain, &actions::built_in_vocabulary())
+}
+
 /// Compile plan text with the built-in actions; `origin` names it in
 /// messages, and its `extends` is relative to `origin`'s folder.
 pub fn compile(text: &str, origin: &str) -> Result<(Plan, Vec<Warning>), AssetError> {

@@ -3,7 +3,8 @@
 //! [`file`] is the writer and its rules (a chunk a second, a full disk
 //! stops the recording and not the match), [`channels`] the topics and
 //! their messages, [`scene`] the Foxglove 3D scene, [`plugin`] the systems
-//! that write each tick. docs/recording.md is the user's page.
+//! that write each tick; [`read`] reads a recording back and [`replay`]
+//! feeds it through a plan. docs/recording.md is the user's page.
 
 pub mod background;
 pub mod channels;
@@ -11,6 +12,8 @@ pub mod file;
 pub mod items;
 pub mod logs;
 pub mod plugin;
+pub mod read;
+pub mod replay;
 pub mod scene;
 
 pub use channels::Topic;
