@@ -5,13 +5,22 @@
 //! messages come or not, and finishes the file when [`Background::finish`]
 //! is called or the handle is dropped. A run killed with SIGKILL loses what
 //! was handed over but not yet flushed: under a second.
+//!
+//! Why the thread polls: a channel whose receiver sleeps in `recv` must
+//! be woken by the sender, a system call on the tick's thread for every
+//! message (a few microseconds each, as much as the rest of the
+//! recording's work on the tick). The thread instead drains what is there
+//! and sleeps [`POLL`] when there is nothing, so the sender never has a
+//! sleeper to wake. A live match drops a message the thread has no room
+//! for (counted, and warned about at the end); a simulated one waits for
+//! room, so its recording is whole.
 
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
+use crossbeam_channel::{Receiver, Sender, TryRecvError};
 
 use super::file::{FLUSH_EVERY, RecordError, Recording};
 use super::items::{Item, encode};
@@ -24,23 +33,39 @@ enum Cmd {
     Metadata(String, BTreeMap<String, String>),
 }
 
-/// Messages waiting for the thread, at most; more are dropped and counted
-/// (the thread is behind only if the disk is).
-pub const BACKLOG: usize = 65_536;
+/// Messages waiting for the thread, at most (a minute of a live match);
+/// more are dropped and counted, or in a simulated match waited for (the
+/// thread is behind only if the disk is).
+pub const BACKLOG: usize = 16_384;
+
+/// How long the thread sleeps when there is nothing to write.
+pub const POLL: Duration = Duration::from_millis(2);
 
 /// A recording written on its own thread.
-#[derive(Debug)]
 pub struct Background {
     tx: Option<Sender<Cmd>>,
     thread: Option<JoinHandle<Result<u64, RecordError>>>,
+    lossless: bool,
     dropped: u64,
 }
 
+impl std::fmt::Debug for Background {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Background")
+            .field("lossless", &self.lossless)
+            .field("dropped", &self.dropped)
+            .finish()
+    }
+}
+
 impl Background {
-    /// Write `recording` on a new thread, its clock starting at `epoch_ns`.
+    /// Write `recording` on a new thread, its clock starting at `epoch_ns`;
+    /// `lossless`: wait for room rather than drop a batch (a simulated
+    /// match, whose clock waits too).
     pub fn spawn<W: Write + Seek + Send + 'static>(
         recording: Recording<W>,
         epoch_ns: u64,
+        lossless: bool,
     ) -> Background {
         let (tx, rx) = crossbeam_channel::bounded(BACKLOG);
         let thread = std::thread::Builder::new()
@@ -50,6 +75,7 @@ impl Background {
         Background {
             tx: thread.is_some().then_some(tx),
             thread,
+            lossless,
             dropped: 0,
         }
     }
@@ -59,7 +85,12 @@ impl Background {
         let Some(tx) = &self.tx else {
             return;
         };
-        if tx.try_send(Cmd::Item(item)).is_err() {
+        let sent = if self.lossless {
+            tx.send(Cmd::Item(item)).is_ok()
+        } else {
+            tx.try_send(Cmd::Item(item)).is_ok()
+        };
+        if !sent {
             self.dropped += 1;
         }
     }
@@ -110,16 +141,15 @@ fn run<W: Write + Seek>(
     epoch_ns: u64,
 ) -> Result<u64, RecordError> {
     loop {
-        let wait = FLUSH_EVERY.saturating_sub(Duration::from_millis(1));
-        match rx.recv_timeout(wait) {
+        match rx.try_recv() {
             Ok(Cmd::Item(item)) => {
                 if let Some((topic, log_ns, publish_ns, data)) = encode(item, epoch_ns) {
                     rec.write(topic, log_ns, publish_ns, &data);
                 }
             }
             Ok(Cmd::Metadata(name, pairs)) => rec.metadata(&name, pairs),
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => break,
+            Err(TryRecvError::Empty) => std::thread::sleep(POLL.min(FLUSH_EVERY)),
+            Err(TryRecvError::Disconnected) => break,
         }
         rec.tick(Instant::now());
     }
@@ -137,7 +167,7 @@ mod tests {
     #[test]
     fn every_message_handed_over_is_written_before_finish_returns() {
         let rec = Recording::new(Cursor::new(Vec::new()), Path::new("bg.mcap"), &[]).unwrap();
-        let mut bg = Background::spawn(rec, 0);
+        let mut bg = Background::spawn(rec, 0, true);
         for i in 0..500u64 {
             bg.send(Item::World(i as f64, [None; 5]));
         }

@@ -102,6 +102,12 @@ impl<W: Write + Seek> Recording<W> {
             .profile("")
             .library(concat!("crab ", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
+            // On the recording thread alone: zstd's own workers (one per
+            // core by default) would take the control tick's core.
+            .compression_threads(0)
+            // zstd's fastest level: a third less work than its default
+            // (3), for files about 10% larger.
+            .compression_level(1)
             // Chunks end on the clock (`tick`), or at 4 MiB.
             .chunk_size(Some(4 << 20))
             .create(out)

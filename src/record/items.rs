@@ -20,10 +20,15 @@ pub enum TrackId {
 
 impl TrackId {
     /// Its name: `ball`, or `blue green`.
-    pub fn name(self) -> String {
+    pub fn name(self) -> &'static str {
+        use PlateColor::{Green, Pink};
+        use TeamColor::{Blue, Yellow};
         match self {
-            TrackId::Ball => "ball".to_string(),
-            TrackId::Robot(t, p) => format!("{t:?} {p:?}").to_lowercase(),
+            TrackId::Ball => "ball",
+            TrackId::Robot(Blue, Green) => "blue green",
+            TrackId::Robot(Blue, Pink) => "blue pink",
+            TrackId::Robot(Yellow, Green) => "yellow green",
+            TrackId::Robot(Yellow, Pink) => "yellow pink",
         }
     }
 }
@@ -94,7 +99,9 @@ pub fn ns(epoch_ns: u64, s: f64) -> u64 {
 }
 
 fn json(v: &impl serde::Serialize) -> Option<Vec<u8>> {
-    serde_json::to_vec(v).ok()
+    // Room for a tick's world at once, not grown in steps.
+    let mut out = Vec::with_capacity(1024);
+    serde_json::to_writer(&mut out, v).ok().map(|()| out)
 }
 
 fn proto(v: &impl foxglove::Encode) -> Option<Vec<u8>> {
@@ -140,7 +147,7 @@ pub fn encode(item: Item, epoch_ns: u64) -> Option<(Topic, u64, u64, Vec<u8>)> {
                 .iter()
                 .flatten()
                 .map(|t| TrackMsg {
-                    id: t.id.name(),
+                    id: t.id.name().to_string(),
                     at: t.at.to_array().map(|x| round(x, 1)),
                     velocity: t.velocity.to_array().map(|x| round(x, 0)),
                     heading_deg: t.heading.map(|h| round(h.to_degrees(), 2)),

@@ -2,8 +2,8 @@
 //!
 //! [`file`] is the writer and its rules (a chunk a second, a full disk
 //! stops the recording and not the match), [`channels`] the topics and
-//! their messages, [`scene`] the Foxglove 3D scene, [`plugin`] the systems
-//! that write each tick; [`read`] reads a recording back and [`replay`]
+//! their messages, [`scene`] the Foxglove 3D scene, [`plugin`] the
+//! recorder and [`systems`] what it writes each tick; [`read`] reads a recording back and [`replay`]
 //! feeds it through a plan. docs/recording.md is the user's page.
 
 pub mod background;
@@ -15,6 +15,7 @@ pub mod plugin;
 pub mod read;
 pub mod replay;
 pub mod scene;
+pub mod systems;
 
 pub use channels::Topic;
 pub use file::{RecordError, Recording};

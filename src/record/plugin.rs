@@ -1,10 +1,11 @@
-//! The recorder in the app: systems that write each tick's detections, world, game state, decisions, radio lines, log lines and frames.
+//! The recorder in the app: the file started before the match, the resource that hands each tick's facts to the recording thread, and the file finished with the result.
 //!
 //! [`RecordPlugin::start`] creates the file before the match (an error
-//! there is the caller's exit 2); the plugin's systems run in `Report`,
-//! after everything the tick did, and only read the world and write to the
-//! [`Recorder`] resource, which hands the encoded messages to the
-//! recording's own thread ([`super::background`]). The file is finished
+//! there is the caller's exit 2); the plugin's one system
+//! ([`super::systems::record_tick`]) runs in `Report`, after everything
+//! the tick did, and only reads the world and writes to the [`Recorder`]
+//! resource, which hands the facts to the recording's own thread
+//! ([`super::background`]), where they are encoded. The file is finished
 //! when the recorder is dropped with the app, or by [`finish`] with the
 //! match's result.
 
@@ -13,25 +14,15 @@ use std::path::{Path, PathBuf};
 
 use bevy_app::{App, Plugin, PostUpdate};
 use bevy_ecs::prelude::*;
-use bevy_time::Time;
-use glam::DVec2;
 use sha1::{Digest, Sha1};
 
 use super::background::Background;
-use super::channels::{DecisionMsg, GameStateMsg};
 use super::file::{RecordError, Recording};
-use super::items::{Item, RadioLine, Track, TrackId};
 use super::logs;
-use super::scene::{RobotMark, SceneView};
-use crate::comms::plugin::{LinkStats, Radios};
-use crate::console::snapshot::state_words;
-use crate::plan::decision::{DecisionClock, LastDecision, Memory};
-use crate::plan::situation::Situation;
+use super::systems::{NewDecisions, Recorder};
+use crate::comms::plugin::Radios;
 use crate::schedule::ControlSystems;
-use crate::world::{
-    Ball, Controlled, Detections, Freshness, GameState, GameStateChanged, Heading, Pitch, Pose,
-    Robot, Sides, TeamColor, Tracking, Velocity,
-};
+use crate::world::TeamColor;
 
 /// What to record, and where.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,32 +51,6 @@ pub struct MatchInfo {
     /// Whether our robots' links send the extension instructions (the
     /// planner reads it, so replay needs it).
     pub extensions: bool,
-}
-
-/// The recording of this app's match.
-#[derive(Resource)]
-pub struct Recorder {
-    rec: Background,
-    frames_every: Option<f64>,
-    last_frame: Option<f64>,
-    last_scene: Option<f64>,
-    last_pitch: Option<f64>,
-    started: bool,
-    decided: NewDecisions,
-    ours: TeamColor,
-    our_goal: Option<crate::world::Side>,
-}
-
-impl std::fmt::Debug for Recorder {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Recorder").field("rec", &self.rec).finish()
-    }
-}
-
-impl Recorder {
-    fn send(&mut self, item: Item) {
-        self.rec.send(item);
-    }
 }
 
 /// A plan's files and the SHA-1 of their names and contents, short.
@@ -152,14 +117,14 @@ impl RecordPlugin {
         let rec = Recording::create(&spec.path, &[("crab", crab), ("plan", plan_record)])?;
         Ok(RecordPlugin {
             recorder: std::sync::Mutex::new(Some(Recorder {
-                rec: Background::spawn(rec, epoch_ns),
+                rec: Background::spawn(rec, epoch_ns, info.source == "sim"),
                 frames_every: (spec.frames_fps > 0.0).then(|| 1.0 / spec.frames_fps),
                 last_frame: None,
                 last_scene: None,
                 last_pitch: None,
                 started: false,
                 decided: NewDecisions::default(),
-                ours,
+                theirs: format!("color={:?}", ours.other()),
                 our_goal: None,
             })),
         })
@@ -177,19 +142,11 @@ impl Plugin for RecordPlugin {
             }
         }
         logs::keep();
+        // One system: each system a tick runs costs its dispatch, and
+        // recording is to cost the tick little (docs/recording.md).
         app.insert_resource(recorder).add_systems(
             PostUpdate,
-            (
-                record_game_state,
-                record_detections,
-                record_decisions,
-                record_radio,
-                record_world,
-                record_logs,
-                record_frames,
-            )
-                .chain()
-                .in_set(ControlSystems::Report),
+            super::systems::record_tick.in_set(ControlSystems::Report),
         );
     }
 }
@@ -203,287 +160,6 @@ pub fn finish(app: &mut App, result: BTreeMap<String, String>) -> Result<(), Rec
     r.rec.metadata("result", result);
     logs::stop();
     r.rec.finish().map(|_| ())
-}
-
-/// The game state at the start, then each change with who made it, and
-/// each switch of ends.
-pub fn record_game_state(
-    time: Res<Time>,
-    state: Res<GameState>,
-    sides: Res<Sides>,
-    mut changes: MessageReader<GameStateChanged>,
-    mut r: ResMut<Recorder>,
-) {
-    let tick = time.elapsed_secs_f64();
-    let our_goal = side_name(sides.our_goal);
-    if !r.started {
-        r.started = true;
-        r.our_goal = Some(sides.our_goal);
-        let msg = GameStateMsg {
-            tick,
-            from: None,
-            to: state_words(*state).to_string(),
-            by: "start".to_string(),
-            our_goal,
-        };
-        r.send(Item::GameState(msg));
-        // Changes this first tick are in the state already.
-        changes.clear();
-        return;
-    }
-    let changes: Vec<GameStateChanged> = changes.read().copied().collect();
-    if r.our_goal != Some(sides.our_goal) {
-        r.our_goal = Some(sides.our_goal);
-        // Ends switch in Smooth, before any change of state in Assess.
-        let before = changes.first().map_or(*state, |c| c.from);
-        let msg = GameStateMsg {
-            tick,
-            from: Some(state_words(before).to_string()),
-            to: state_words(before).to_string(),
-            by: "switch".to_string(),
-            our_goal: our_goal.clone(),
-        };
-        r.send(Item::GameState(msg));
-    }
-    for c in changes {
-        let msg = GameStateMsg {
-            tick,
-            from: Some(state_words(c.from).to_string()),
-            to: state_words(c.to).to_string(),
-            by: c.by.name().to_string(),
-            our_goal: our_goal.clone(),
-        };
-        r.send(Item::GameState(msg));
-    }
-}
-
-/// `left` or `right`.
-pub fn side_name(side: crate::world::Side) -> String {
-    format!("{side:?}").to_lowercase()
-}
-
-/// Each frame's detections as the world model took them in.
-pub fn record_detections(
-    time: Res<Time>,
-    mut frames: MessageReader<Detections>,
-    mut r: ResMut<Recorder>,
-) {
-    let tick = time.elapsed_secs_f64();
-    for d in frames.read() {
-        r.send(Item::Detections(tick, d.clone()));
-    }
-}
-
-/// Each new decision of our robots, with its explanation.
-pub fn record_decisions(
-    time: Res<Time>,
-    robots: Query<(&Controlled, &LastDecision, &DecisionClock)>,
-    mut r: ResMut<Recorder>,
-) {
-    let tick = time.elapsed_secs_f64();
-    for msg in r.decided.take(tick, robots) {
-        r.send(Item::Decision(msg));
-    }
-}
-
-/// Which decisions were seen already: the recorder and replay take each
-/// new one once, as a [`DecisionMsg`].
-#[derive(Debug, Clone, Default)]
-pub struct NewDecisions(BTreeMap<crate::protocol::Address, f64>);
-
-impl NewDecisions {
-    /// The decisions made since the last call, at `tick`.
-    pub fn take<'a>(
-        &mut self,
-        tick: f64,
-        robots: impl IntoIterator<Item = (&'a Controlled, &'a LastDecision, &'a DecisionClock)>,
-    ) -> Vec<DecisionMsg> {
-        let mut out = Vec::new();
-        for (c, last, clock) in robots {
-            let (Some(at), Some(e)) = (last.at, last.explanation.as_ref()) else {
-                continue;
-            };
-            if self.0.get(&c.link) == Some(&at) {
-                continue;
-            }
-            self.0.insert(c.link, at);
-            out.push(DecisionMsg {
-                tick,
-                robot: c.link.to_string(),
-                departure: clock.departure.map(|d| d.describe().to_string()),
-                role: e.role.to_string(),
-                goal: e.goal.to_string(),
-                rule: e.rule,
-                rule_file: e.rule_file.to_string(),
-                rule_line: e.rule_line,
-                considered: e
-                    .considered
-                    .iter()
-                    .map(|k| {
-                        (
-                            k.action.to_string(),
-                            k.failed.as_ref().map(|f| f.to_string()),
-                        )
-                    })
-                    .collect(),
-                action: e.action.map(str::to_string),
-                instructions: e.instructions.to_string(),
-                next_at: clock.next_at,
-            });
-        }
-        out
-    }
-}
-
-/// Every line each radio sent and heard this tick, with its link's figures.
-pub fn record_radio(
-    time: Res<Time>,
-    radios: Option<ResMut<Radios>>,
-    stats: Option<Res<LinkStats>>,
-    mut r: ResMut<Recorder>,
-) {
-    let Some(mut radios) = radios else {
-        return;
-    };
-    let tick = time.elapsed_secs_f64();
-    for (robot, radio) in radios.0.iter_mut() {
-        let figures = stats.as_ref().and_then(|s| s.0.get(robot));
-        for t in radio.take_tapped() {
-            r.send(Item::Radio(
-                tick,
-                RadioLine {
-                    robot: *robot,
-                    kind: t.kind,
-                    line: t.line,
-                    sent: figures.map_or(0, |f| f.sent),
-                    resent: figures.map_or(0, |f| f.resent),
-                    rtt_ms: figures
-                        .and_then(|f| f.rtt.mean())
-                        .map(|d| d.as_secs_f64() * 1000.0),
-                },
-            ));
-        }
-    }
-}
-
-fn track(id: TrackId, p: &Pose, v: &Velocity, h: Option<&Heading>, t: &Tracking) -> Track {
-    Track {
-        id,
-        at: p.pitch,
-        velocity: v.pitch,
-        heading: h.map(|h| h.pitch),
-        freshness: t.freshness,
-    }
-}
-
-/// The smoothed world after the tick, and the same as a 3D scene.
-#[allow(clippy::type_complexity)]
-pub fn record_world(
-    time: Res<Time>,
-    pitch: Res<Pitch>,
-    sides: Res<Sides>,
-    ball: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
-    robots: Query<(
-        &Robot,
-        &Pose,
-        &Velocity,
-        &Heading,
-        &Tracking,
-        Option<(&Memory, &Situation)>,
-    )>,
-    mut r: ResMut<Recorder>,
-) {
-    let tick = time.elapsed_secs_f64();
-    let mut tracks = [None; 5];
-    let mut view = SceneView {
-        pitch: DVec2::new(pitch.spec.length, pitch.spec.width),
-        goal_mouth: pitch.spec.goal_mouth,
-        ..SceneView::default()
-    };
-    if let Ok((p, v, t)) = ball.single() {
-        tracks[0] = Some(track(TrackId::Ball, p, v, None, t));
-        if t.freshness != Freshness::Unseen {
-            view.ball = Some((p.pitch, v.pitch));
-        }
-    }
-    let scene_due = r.last_scene.is_none_or(|t| tick - t >= SCENE_EVERY - 1e-9);
-    let mut marks: [Option<_>; 4] = [None; 4];
-    for (k, m) in robots.iter().take(4).enumerate() {
-        marks[k] = Some(m);
-    }
-    marks.sort_by_key(|m| m.map(|(robot, ..)| (robot.team, robot.plate)));
-    for (k, (robot, p, v, h, t, planner)) in marks.into_iter().flatten().enumerate() {
-        let id = TrackId::Robot(robot.team, robot.plate);
-        tracks[k + 1] = Some(track(id, p, v, Some(h), t));
-        if scene_due && t.freshness != Freshness::Unseen {
-            view.robots.push(RobotMark {
-                id: id.name(),
-                blue: robot.team == TeamColor::Blue,
-                at: p.pitch,
-                heading: h.pitch,
-                fresh: t.freshness == Freshness::Fresh,
-            });
-        }
-        if let Some((memory, situation)) = planner {
-            view.defend_point = Some(sides.to_pitch(situation.defend_point));
-            if let Some((point, _)) = memory.catch_point {
-                view.catch_points.push(sides.to_pitch(point));
-            }
-        }
-    }
-    r.send(Item::World(tick, tracks));
-    if !scene_due {
-        return;
-    }
-    // The pitch does not move: once a second is enough to find it
-    // wherever one seeks.
-    view.with_pitch = r.last_pitch.is_none_or(|t| tick - t >= 1.0 - 1e-9);
-    if view.with_pitch {
-        r.last_pitch = Some(tick);
-    }
-    r.last_scene = Some(tick);
-    r.send(Item::Scene(tick, view));
-}
-
-/// The scene's period, s: ten a second.
-pub const SCENE_EVERY: f64 = 0.1;
-
-/// This thread's log lines of the tick, but the other team's (a simulated
-/// match runs both teams' apps on one thread).
-pub fn record_logs(time: Res<Time>, mut r: ResMut<Recorder>) {
-    let tick = time.elapsed_secs_f64();
-    let theirs = format!("color={:?}", r.ours.other());
-    for line in logs::drain() {
-        if !line.scope.contains(&theirs) {
-            r.send(Item::Log(tick, line));
-        }
-    }
-}
-
-/// The newest camera frame as JPEG, at the recording's frame rate.
-pub fn record_frames(
-    time: Res<Time>,
-    feed: Option<Res<crate::vision::plugin::FrameFeed>>,
-    mut r: ResMut<Recorder>,
-) {
-    let (Some(every), Some(feed)) = (r.frames_every, feed) else {
-        return;
-    };
-    let tick = time.elapsed_secs_f64();
-    if r.last_frame.is_some_and(|t| tick - t < every - 1e-9) {
-        return;
-    }
-    let frame = {
-        let Ok(latest) = feed.0.lock() else {
-            return;
-        };
-        let Some((mat, _)) = latest.as_ref() else {
-            return;
-        };
-        mat.clone()
-    };
-    r.last_frame = Some(tick);
-    r.send(Item::Frame(tick, frame));
 }
 
 /// Where `crab sim --record DIR` puts the match of `seed`.

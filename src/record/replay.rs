@@ -23,8 +23,8 @@ use bevy_ecs::prelude::*;
 use bevy_time::{Time, TimeUpdateStrategy};
 
 use super::channels::{DecisionMsg, GameStateMsg};
-use super::plugin::NewDecisions;
 use super::read::{Reading, Tick};
+use super::systems::NewDecisions;
 use crate::comms::{Endpoint, Inbound, Link, LinkConfig, Radio, Radios};
 use crate::plan::decision::{DecisionClock, LastDecision};
 use crate::plan::reload::ActivePlan;

@@ -15,7 +15,7 @@ use glam::DVec2;
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotMark {
     /// Its entity id: team and plate (`blue green`).
-    pub id: String,
+    pub id: &'static str,
     /// Blue or yellow (drawn in its team's colour).
     pub blue: bool,
     /// Where it is, mm.
@@ -178,7 +178,7 @@ pub fn scene(view: &SceneView, ns: u64) -> SceneUpdate {
         entities.push(ball);
     }
     for r in &view.robots {
-        let mut e = entity(&r.id, at);
+        let mut e = entity(r.id, at);
         let a = if r.fresh { 1.0 } else { 0.4 };
         let c = if r.blue {
             color(0.2, 0.4, 1.0, a)
@@ -237,7 +237,7 @@ mod tests {
             goal_mouth: 600.0,
             ball: Some((DVec2::new(500.0, -250.0), DVec2::new(400.0, 0.0))),
             robots: vec![RobotMark {
-                id: "blue green".into(),
+                id: "blue green",
                 blue: true,
                 at: DVec2::new(-1000.0, 0.0),
                 heading: std::f64::consts::FRAC_PI_2,
