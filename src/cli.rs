@@ -104,6 +104,10 @@ pub struct Cli {
     #[command(flatten)]
     pub record: record::RecordFlags,
 
+    /// Watching the match live in Foxglove.
+    #[command(flatten)]
+    pub foxglove: record::FoxgloveFlags,
+
     /// A tool instead of a match.
     #[command(subcommand)]
     pub command: Option<Command>,

@@ -93,26 +93,22 @@ pub fn run(cli: &Cli) -> Result<ExitCode> {
         plan,
         camera: camera.map(|(_, plugin)| plugin),
     };
-    let recording = match cli.record.spec() {
-        Some(spec) => {
-            let info = crate::record::plugin::MatchInfo {
-                ours: Some(color),
-                our_goal: format!("{goal:?}").to_lowercase(),
-                source: "live".into(),
-                seed: None,
-                pitch_ron: ron::to_string(&setup.pitch.spec).unwrap_or_default(),
-                world_ron: ron::to_string(&setup.params).unwrap_or_default(),
-                extensions,
-            };
-            Some(record::start(
-                &spec,
-                &info,
-                setup.plan.as_ref(),
-                record::now_ns(),
-            )?)
-        }
-        None => None,
+    let info = crate::record::plugin::MatchInfo {
+        ours: Some(color),
+        our_goal: format!("{goal:?}").to_lowercase(),
+        source: "live".into(),
+        seed: None,
+        pitch_ron: ron::to_string(&setup.pitch.spec).unwrap_or_default(),
+        world_ron: ron::to_string(&setup.params).unwrap_or_default(),
+        extensions,
     };
+    let recording = record::start_outputs(
+        &cli.record,
+        &cli.foxglove,
+        &info,
+        setup.plan.as_ref(),
+        record::now_ns(),
+    )?;
     let mut app = crate::app::live_app(setup);
     if let Some(r) = recording {
         app.add_plugins(r);

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args;
 
-use crate::record::plugin::{RecordPlugin, RecordSpec, match_file};
+use crate::record::live::{Live, LiveConfig, LiveError};
+use crate::record::plugin::{MatchInfo, RecordPlugin, RecordSpec, match_file};
 
 /// The most camera frames a second a recording takes.
 pub const FRAMES_FPS: (f64, f64) = (0.0, 30.0);
@@ -21,6 +22,18 @@ pub struct RecordFlags {
     #[arg(long, value_name = "FPS", requires = "record", allow_negative_numbers = true,
           value_parser = super::ranges::number(FRAMES_FPS.0, FRAMES_FPS.1))]
     pub record_frames: Option<f64>,
+}
+
+/// `--foxglove` and `--foxglove-token` of a match.
+#[derive(Debug, Clone, Default, Args)]
+pub struct FoxgloveFlags {
+    /// Serve the match live to the Foxglove app (its WebSocket protocol) on this address [default: 127.0.0.1:8765].
+    #[arg(long, value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = crate::record::live::DEFAULT_ADDR)]
+    pub foxglove: Option<std::net::SocketAddr>,
+    /// The token a Foxglove connection must carry (`ws://HOST:PORT/?token=TOKEN`); needed to bind any address but loopback.
+    #[arg(long, value_name = "TOKEN", requires = "foxglove")]
+    pub foxglove_token: Option<String>,
 }
 
 /// `crab sim`'s `--record DIR` and `--record-frames`.
@@ -49,24 +62,80 @@ impl RecordFlags {
     }
 }
 
-/// Start the recording of `spec`, as an error before the match when the
-/// file cannot be written.
-pub fn start(
+/// The recorder of `spec` (and `live`), as an error naming `--record`
+/// when the file cannot be written.
+fn file_plugin(
     spec: &RecordSpec,
-    info: &crate::record::plugin::MatchInfo,
+    live: Option<Live>,
+    info: &MatchInfo,
     plan: Option<&crate::plan::reload::ActivePlan>,
     epoch_ns: u64,
 ) -> Result<RecordPlugin> {
-    if spec.path.is_dir() {
+    RecordPlugin::begin(
+        Some(&spec.path),
+        live,
+        spec.frames_fps,
+        info,
+        plan,
+        epoch_ns,
+    )
+    .map_err(|e| anyhow::anyhow!("--record: {e}; give a file in a directory you can write"))
+}
+
+/// The live Foxglove view the flags ask for, started and announced.
+fn live(flags: &FoxgloveFlags) -> Result<Option<Live>> {
+    let Some(addr) = flags.foxglove else {
+        return Ok(None);
+    };
+    let config = LiveConfig::new(addr, flags.foxglove_token.clone()).map_err(|e| match e {
+        LiveError::NeedsToken(_) => {
+            anyhow::anyhow!("--foxglove {e}: give --foxglove-token TOKEN, or bind 127.0.0.1")
+        }
+        LiveError::BadToken => anyhow::anyhow!("--foxglove-token: {e}"),
+        other => anyhow::anyhow!("--foxglove {addr}: {other}"),
+    })?;
+    let live = Live::start(&config).map_err(|e| anyhow::anyhow!("--foxglove {addr}: {e}"))?;
+    println!(
+        "Foxglove live view: {} (Foxglove app: Open connection, Foxglove WebSocket)",
+        live.url(config.token.as_deref())
+    );
+    Ok(Some(live))
+}
+
+/// What a match's `--record` and `--foxglove` ask for, started before
+/// the match: a file, the live view, both, or nothing. A file that cannot
+/// be written, or an address that cannot be served, is an error (exit 2).
+pub fn start_outputs(
+    record: &RecordFlags,
+    foxglove: &FoxgloveFlags,
+    info: &MatchInfo,
+    plan: Option<&crate::plan::reload::ActivePlan>,
+    epoch_ns: u64,
+) -> Result<Option<RecordPlugin>> {
+    // The file first: a path that cannot be written fails before a port
+    // is taken.
+    let spec = record.spec();
+    if let Some(spec) = &spec
+        && spec.path.is_dir()
+    {
         bail!(
             "--record {}: is a directory; give a file such as match.mcap",
             spec.path.display()
         );
     }
-    let plugin = RecordPlugin::start(spec, info, plan, epoch_ns)
-        .map_err(|e| anyhow::anyhow!("--record: {e}; give a file in a directory you can write"))?;
-    println!("recording to {}", spec.path.display());
-    Ok(plugin)
+    let live = live(foxglove)?;
+    Ok(match (spec, live) {
+        (None, None) => None,
+        (Some(spec), live) => {
+            let plugin = file_plugin(&spec, live, info, plan, epoch_ns)?;
+            println!("recording to {}", spec.path.display());
+            Some(plugin)
+        }
+        (None, Some(live)) => Some(
+            RecordPlugin::begin(None, Some(live), DEFAULT_FPS, info, plan, epoch_ns)
+                .map_err(|e| anyhow::anyhow!("--foxglove: {e}"))?,
+        ),
+    })
 }
 
 /// Make the directory of `crab sim --record DIR` and check it can be

@@ -188,14 +188,10 @@ pub fn live(cli: &Cli) -> Result<ExitCode> {
     // Edits to our plan (and the files it extends) are taken in as in a real match.
     config.ours_path = Some(ours.clone());
     let ours_color = config.our_color;
-    let recording = match cli.record.spec() {
-        Some(spec) => {
-            let info = super::record::sim_info(&config);
-            let plan =
-                crate::plan::reload::ActivePlan::new(config.ours.clone(), Some(ours.clone()));
-            Some(super::record::start(&spec, &info, Some(&plan), 0)?)
-        }
-        None => None,
+    let recording = {
+        let info = super::record::sim_info(&config);
+        let plan = crate::plan::reload::ActivePlan::new(config.ours.clone(), Some(ours.clone()));
+        super::record::start_outputs(&cli.record, &cli.foxglove, &info, Some(&plan), 0)?
     };
     println!(
         "simulated match: {} ({:?}) against {} ({:?}), seed {}, {} s halves, {speed}x real time, camera {:?}",

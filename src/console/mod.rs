@@ -64,9 +64,7 @@ impl ConsoleConfig {
     /// Check the settings: any address but loopback needs a token.
     pub fn new(addr: SocketAddr, token: Option<String>) -> Result<ConsoleConfig, ConsoleError> {
         if let Some(t) = &token
-            && !(8..=128).contains(&t.len())
-                | !t.chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            && !token_is_valid(t)
         {
             return Err(ConsoleError::BadToken);
         }
@@ -80,6 +78,14 @@ impl ConsoleConfig {
             limits: limits::Limits::default(),
         })
     }
+}
+
+/// Whether `t` can be a token: 8 to 128 letters, digits, `-` or `_` (it
+/// goes in URLs as it is).
+pub fn token_is_valid(t: &str) -> bool {
+    (8..=128).contains(&t.len())
+        && t.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 #[cfg(test)]

@@ -59,18 +59,20 @@ impl std::fmt::Debug for Background {
 }
 
 impl Background {
-    /// Write `recording` on a new thread, its clock starting at `epoch_ns`;
-    /// `lossless`: wait for room rather than drop a batch (a simulated
-    /// match, whose clock waits too).
+    /// Write `recording` (if any) and serve `live` (if any) on a new
+    /// thread, its clock starting at `epoch_ns`; `lossless`: wait for room
+    /// rather than drop a message (a simulated match, whose clock waits
+    /// too).
     pub fn spawn<W: Write + Seek + Send + 'static>(
-        recording: Recording<W>,
+        recording: Option<Recording<W>>,
+        live: Option<super::live::Live>,
         epoch_ns: u64,
         lossless: bool,
     ) -> Background {
         let (tx, rx) = crossbeam_channel::bounded(BACKLOG);
         let thread = std::thread::Builder::new()
             .name("crab-record".into())
-            .spawn(move || run(recording, &rx, epoch_ns))
+            .spawn(move || run(recording, live, &rx, epoch_ns))
             .ok();
         Background {
             tx: thread.is_some().then_some(tx),
@@ -136,7 +138,8 @@ impl Drop for Background {
 }
 
 fn run<W: Write + Seek>(
-    mut rec: Recording<W>,
+    mut rec: Option<Recording<W>>,
+    live: Option<super::live::Live>,
     rx: &Receiver<Cmd>,
     epoch_ns: u64,
 ) -> Result<u64, RecordError> {
@@ -144,17 +147,34 @@ fn run<W: Write + Seek>(
         match rx.try_recv() {
             Ok(Cmd::Item(item)) => {
                 if let Some((topic, log_ns, publish_ns, data)) = encode(item, epoch_ns) {
-                    rec.write(topic, log_ns, publish_ns, &data);
+                    if let Some(rec) = rec.as_mut() {
+                        rec.write(topic, log_ns, publish_ns, &data);
+                    }
+                    if let Some(live) = &live {
+                        live.log(topic, log_ns, &data);
+                    }
                 }
             }
-            Ok(Cmd::Metadata(name, pairs)) => rec.metadata(&name, pairs),
+            Ok(Cmd::Metadata(name, pairs)) => {
+                if let Some(rec) = rec.as_mut() {
+                    rec.metadata(&name, pairs);
+                }
+            }
             Err(TryRecvError::Empty) => std::thread::sleep(POLL.min(FLUSH_EVERY)),
             Err(TryRecvError::Disconnected) => break,
         }
-        rec.tick(Instant::now());
+        if let Some(rec) = rec.as_mut() {
+            rec.tick(Instant::now());
+        }
     }
-    let written = rec.written();
-    rec.finish().map(|()| written)
+    drop(live);
+    match rec {
+        Some(rec) => {
+            let written = rec.written();
+            rec.finish().map(|()| written)
+        }
+        None => Ok(0),
+    }
 }
 
 #[cfg(test)]
@@ -167,7 +187,7 @@ mod tests {
     #[test]
     fn every_message_handed_over_is_written_before_finish_returns() {
         let rec = Recording::new(Cursor::new(Vec::new()), Path::new("bg.mcap"), &[]).unwrap();
-        let mut bg = Background::spawn(rec, 0, true);
+        let mut bg = Background::spawn(Some(rec), None, 0, true);
         for i in 0..500u64 {
             bg.send(Item::World(i as f64, [None; 5]));
         }

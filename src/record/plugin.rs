@@ -85,6 +85,26 @@ impl RecordPlugin {
         plan: Option<&crate::plan::reload::ActivePlan>,
         epoch_ns: u64,
     ) -> Result<RecordPlugin, RecordError> {
+        RecordPlugin::begin(
+            Some(&spec.path),
+            None,
+            spec.frames_fps,
+            info,
+            plan,
+            epoch_ns,
+        )
+    }
+
+    /// Record to the file at `path`, serve `live`, or both, with
+    /// `frames_fps` camera frames a second.
+    pub fn begin(
+        path: Option<&Path>,
+        live: Option<super::live::Live>,
+        frames_fps: f64,
+        info: &MatchInfo,
+        plan: Option<&crate::plan::reload::ActivePlan>,
+        epoch_ns: u64,
+    ) -> Result<RecordPlugin, RecordError> {
         let mut crab = BTreeMap::new();
         crab.insert("version".into(), env!("CARGO_PKG_VERSION").into());
         crab.insert("source".into(), info.source.clone());
@@ -97,7 +117,7 @@ impl RecordPlugin {
         crab.insert("pitch".into(), info.pitch_ron.clone());
         crab.insert("world".into(), info.world_ron.clone());
         crab.insert("extensions".into(), info.extensions.to_string());
-        crab.insert("frames_fps".into(), spec.frames_fps.to_string());
+        crab.insert("frames_fps".into(), frames_fps.to_string());
         crab.insert("epoch_ns".into(), epoch_ns.to_string());
         let mut plan_record = BTreeMap::new();
         if let Some(p) = plan {
@@ -114,11 +134,17 @@ impl RecordPlugin {
                 plan_record.insert(format!("text{i}"), text);
             }
         }
-        let rec = Recording::create(&spec.path, &[("crab", crab), ("plan", plan_record)])?;
+        let rec = match path {
+            Some(path) => Some(Recording::create(
+                path,
+                &[("crab", crab), ("plan", plan_record)],
+            )?),
+            None => None,
+        };
         Ok(RecordPlugin {
             recorder: std::sync::Mutex::new(Some(Recorder {
-                rec: Background::spawn(rec, epoch_ns, info.source == "sim"),
-                frames_every: (spec.frames_fps > 0.0).then(|| 1.0 / spec.frames_fps),
+                rec: Background::spawn(rec, live, epoch_ns, info.source == "sim"),
+                frames_every: (frames_fps > 0.0).then(|| 1.0 / frames_fps),
                 last_frame: None,
                 last_scene: None,
                 last_pitch: None,
