@@ -170,3 +170,60 @@ fn what_cannot_be_replayed_exits_2_naming_what_is_missing() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn the_console_shows_the_pitch_and_the_decisions_during_a_replay() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let dir = scratch("console");
+    let file = record_sim(&dir, "game", "0.5");
+    // At 4x real time the half-minute recording lasts 7.5 s, its first
+    // decision (after the kickoff's wait) 1 s in.
+    let mut child = crab()
+        .arg("replay")
+        .arg(&file)
+        .args(["--console", "127.0.0.1:0", "--speed", "4"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let url = loop {
+        let line = lines.next().expect("the console's address").unwrap();
+        if let Some(u) = line.strip_prefix("operator console: http://") {
+            break u.trim_end_matches('/').to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    // The snapshot, until a decision shows or the replay ends.
+    let mut seen = serde_json::Value::Null;
+    while child.try_wait().unwrap().is_none() {
+        let Ok(mut s) = std::net::TcpStream::connect(&url) else {
+            break;
+        };
+        write!(
+            s,
+            "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+        )
+        .unwrap();
+        let mut body = String::new();
+        s.read_to_string(&mut body).unwrap();
+        let json = body.split("\r\n\r\n").nth(1).unwrap_or_default();
+        seen = serde_json::from_str(json).unwrap_or(serde_json::Value::Null);
+        let decided = seen["robots"]
+            .as_array()
+            .is_some_and(|r| r.iter().any(|r| r["decision"]["goal"].is_string()));
+        if decided {
+            break;
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(seen["pitch"][0], 2910.0, "{seen}");
+    let robots = seen["robots"].as_array().expect("robots");
+    let ours: Vec<_> = robots.iter().filter(|r| r["link"].is_string()).collect();
+    assert_eq!(ours.len(), 2, "{seen}");
+    assert!(
+        ours.iter().any(|r| r["decision"]["considered"].is_array()),
+        "a decision with its explanation: {seen}"
+    );
+}
