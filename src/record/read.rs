@@ -36,6 +36,17 @@ pub enum ReadError {
         /// Whether the file is cut short.
         cut: bool,
     },
+    /// A tick time no match has: not a number, negative, or past
+    /// [`MAX_TICK_S`].
+    #[error("{topic} message {index}: its tick {tick} s is not a time in a match")]
+    Tick {
+        /// Its topic.
+        topic: &'static str,
+        /// Which, from 1.
+        index: u64,
+        /// The tick it gave.
+        tick: f64,
+    },
     /// A message that does not read as its channel's type.
     #[error("{topic} message {index}: {source}")]
     Message {
@@ -92,6 +103,10 @@ impl Reading {
     }
 }
 
+/// The latest tick a recording may give, s: 100 days, far past any run,
+/// and far inside what the match clock can add up to.
+pub const MAX_TICK_S: f64 = 100.0 * 86_400.0;
+
 /// Nanoseconds of `s` seconds on the match clock.
 pub fn tick_ns(s: f64) -> u64 {
     (s.max(0.0) * 1e9).round() as u64
@@ -134,22 +149,35 @@ pub fn read(bytes: &[u8]) -> Result<Reading, ReadError> {
             index,
             source,
         };
+        let when = |tick: f64| {
+            if (0.0..=MAX_TICK_S).contains(&tick) {
+                Ok(tick)
+            } else {
+                Err(ReadError::Tick {
+                    topic: topic.name(),
+                    index,
+                    tick,
+                })
+            }
+        };
         match topic {
             Topic::Detections => {
                 let d: DetectionsMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                at(&mut ticks, d.tick).detections.push(d.detections());
+                at(&mut ticks, when(d.tick)?)
+                    .detections
+                    .push(d.detections());
             }
             Topic::GameState => {
                 let g: GameStateMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                at(&mut ticks, g.tick).states.push(g);
+                at(&mut ticks, when(g.tick)?).states.push(g);
             }
             Topic::Decisions => {
                 let d: DecisionMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                at(&mut ticks, d.tick).decisions.push(d);
+                at(&mut ticks, when(d.tick)?).decisions.push(d);
             }
             Topic::World => {
                 let w: WorldMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                at(&mut ticks, w.tick);
+                at(&mut ticks, when(w.tick)?);
             }
             _ => {}
         }
@@ -195,6 +223,31 @@ mod tests {
                 assert_eq!(tick_ns(d.as_secs_f64()), ns, "{d:?}");
             }
         }
+    }
+
+    #[test]
+    fn a_tick_no_match_has_is_refused_naming_its_message() {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::Writer::new(&mut buf).unwrap();
+        let schema = w.add_schema("crab.World", "jsonschema", b"{}").unwrap();
+        let channel = w
+            .add_channel(schema, "/world", "json", &Default::default())
+            .unwrap();
+        for (seq, tick) in ["0.05", "1e300"].iter().enumerate() {
+            let data = format!("{{\"tick\":{tick},\"tracks\":[]}}");
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: seq as u32,
+                log_time: 0,
+                publish_time: 0,
+            };
+            w.write_to_known_channel(&header, data.as_bytes()).unwrap();
+        }
+        w.finish().unwrap();
+        drop(w);
+        let e = read(buf.get_ref()).unwrap_err().to_string();
+        assert!(e.contains("/world message 2"), "{e}");
+        assert!(e.contains("is not a time in a match"), "{e}");
     }
 
     #[test]
