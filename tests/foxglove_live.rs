@@ -139,6 +139,10 @@ fn an_address_but_loopback_without_a_token_exits_2_before_the_match() {
             "--foxglove-token",
         ),
         (vec!["--foxglove-token", "pitch-side-42"], "--foxglove"),
+        (
+            vec!["--record-frames", "2"],
+            "give --record FILE or --foxglove too",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_crab"))
             .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -18,8 +18,8 @@ pub struct RecordFlags {
     /// decisions, radio, log and camera (docs/recording.md).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
-    /// Camera frames a second in the recording, as JPEG (0 to 30; 0 for none) [default: 5].
-    #[arg(long, value_name = "FPS", requires = "record", allow_negative_numbers = true,
+    /// Camera frames a second in the recording and the live view, as JPEG (0 to 30; 0 for none) [default: 5].
+    #[arg(long, value_name = "FPS", allow_negative_numbers = true,
           value_parser = super::ranges::number(FRAMES_FPS.0, FRAMES_FPS.1))]
     pub record_frames: Option<f64>,
 }
@@ -112,6 +112,11 @@ pub fn start_outputs(
     plan: Option<&crate::plan::reload::ActivePlan>,
     epoch_ns: u64,
 ) -> Result<Option<RecordPlugin>> {
+    if record.record_frames.is_some() && record.record.is_none() && foxglove.foxglove.is_none() {
+        bail!(
+            "--record-frames: frames go to a recording or the live view; give --record FILE or --foxglove too"
+        );
+    }
     // The file first: a path that cannot be written fails before a port
     // is taken.
     let spec = record.spec();
@@ -132,8 +137,15 @@ pub fn start_outputs(
             Some(plugin)
         }
         (None, Some(live)) => Some(
-            RecordPlugin::begin(None, Some(live), DEFAULT_FPS, info, plan, epoch_ns)
-                .map_err(|e| anyhow::anyhow!("--foxglove: {e}"))?,
+            RecordPlugin::begin(
+                None,
+                Some(live),
+                record.record_frames.unwrap_or(DEFAULT_FPS),
+                info,
+                plan,
+                epoch_ns,
+            )
+            .map_err(|e| anyhow::anyhow!("--foxglove: {e}"))?,
         ),
     })
 }
