@@ -95,7 +95,7 @@ pub fn run(cli: &Cli) -> Result<ExitCode> {
     };
     let info = crate::record::plugin::MatchInfo {
         ours: Some(color),
-        our_goal: format!("{goal:?}").to_lowercase(),
+        our_goal: goal.name().to_string(),
         source: "live".into(),
         seed: None,
         pitch_ron: ron::to_string(&setup.pitch.spec).unwrap_or_default(),

@@ -188,7 +188,7 @@ pub fn now_ns() -> u64 {
 pub fn sim_info(config: &crate::sim::game::MatchConfig) -> crate::record::plugin::MatchInfo {
     crate::record::plugin::MatchInfo {
         ours: Some(config.our_color),
-        our_goal: format!("{:?}", config.our_goal).to_lowercase(),
+        our_goal: config.our_goal.name().to_string(),
         source: "sim".into(),
         seed: Some(config.seed),
         pitch_ron: ron::to_string(&config.pitch.spec).unwrap_or_default(),

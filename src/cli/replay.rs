@@ -69,15 +69,13 @@ pub struct Info {
 /// The summary of the MCAP bytes `bytes`, read message by message (so a
 /// file cut short is read up to its last complete chunk).
 pub fn info(bytes: &[u8]) -> Result<Info> {
-    if !bytes.starts_with(mcap::MAGIC) {
-        bail!("not an MCAP file (it does not start with MCAP's magic bytes)");
-    }
+    use crate::record::read::{ends_whole, metadata};
+    let mut meta = metadata(bytes)?;
     let stream =
         mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
     let mut channels = BTreeMap::new();
     let (mut first, mut last) = (u64::MAX, 0u64);
-    // Finished files end with the magic bytes again, after the summary.
-    let mut complete = bytes.len() > 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
+    let mut complete = ends_whole(bytes);
     for m in stream {
         match m {
             Ok(m) => {
@@ -89,17 +87,6 @@ pub fn info(bytes: &[u8]) -> Result<Info> {
                 complete = false;
                 break;
             }
-        }
-    }
-    let mut meta: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
-    for record in mcap::read::LinearReader::new_with_options(
-        bytes,
-        mcap::read::Options::IgnoreEndMagic.into(),
-    )?
-    .map_while(Result::ok)
-    {
-        if let mcap::records::Record::Metadata(m) = record {
-            meta.insert(m.name, m.metadata);
         }
     }
     let crab = meta.remove("crab").unwrap_or_default();
@@ -207,22 +194,13 @@ fn plan_of(
             path.display().to_string(),
         ));
     }
-    let Some(record) = reading.meta.get("plan").filter(|p| p.contains_key("text0")) else {
+    let Some(files) = reading.plan_texts() else {
         bail!(
             "{}: the recording holds no plan (it was a match without one); give --plan",
             args.file.display()
         );
     };
-    let mut files = Vec::new();
-    for i in 0.. {
-        let (Some(name), Some(text)) = (
-            record.get(&format!("file{i}")),
-            record.get(&format!("text{i}")),
-        ) else {
-            break;
-        };
-        files.push((name.clone(), text.clone()));
-    }
+    let record = &reading.meta["plan"];
     let (plan, _) = crate::plan::compile_texts(&files)
         .map_err(|e| anyhow::anyhow!("the recorded plan: {e}"))?;
     let name = record.get("path").cloned().unwrap_or_default();

@@ -88,6 +88,31 @@ pub fn token_is_valid(t: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
+/// Whether a request carries `token`: as `Bearer TOKEN` in its
+/// `Authorization` header (`authorization`, the header's value) or as
+/// `token=TOKEN` in its `query`. The comparison does not stop at the first
+/// byte that differs, so its time does not tell how much of a guess was
+/// right.
+pub fn request_carries(token: &str, authorization: Option<&str>, query: Option<&str>) -> bool {
+    let same = |given: &str| {
+        given.len() == token.len()
+            && given
+                .bytes()
+                .zip(token.bytes())
+                .fold(0u8, |acc, (a, b)| acc | (a ^ b))
+                == 0
+    };
+    let bearer = authorization
+        .and_then(|v| v.trim().strip_prefix("Bearer "))
+        .is_some_and(same);
+    let in_query = query.is_some_and(|q| {
+        q.split('&')
+            .filter_map(|kv| kv.strip_prefix("token="))
+            .any(same)
+    });
+    bearer || in_query
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -65,17 +65,11 @@ async fn auth(State(s): State<Shared>, req: HttpRequest, next: Next) -> Response
     let Some(token) = &s.token else {
         return next.run(req).await;
     };
-    let bearer = req
+    let authorization = req
         .headers()
         .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "));
-    let query = req.uri().query().and_then(|q| {
-        q.split('&')
-            .find_map(|kv| kv.strip_prefix("token="))
-            .map(str::to_string)
-    });
-    if bearer == Some(token.as_str()) || query.as_deref() == Some(token.as_str()) {
+        .and_then(|v| v.to_str().ok());
+    if super::request_carries(token, authorization, req.uri().query()) {
         next.run(req).await
     } else {
         json_error(

@@ -77,7 +77,6 @@ pub struct Live {
     channels: BTreeMap<Topic, Arc<foxglove::RawChannel>>,
     server: Option<foxglove::WebSocketServerHandle>,
     addr: SocketAddr,
-    proxy: Option<std::thread::JoinHandle<()>>,
 }
 
 impl std::fmt::Debug for Live {
@@ -111,7 +110,7 @@ impl Live {
             .bind(host, port)
             .start_blocking()?;
         let mut addr = config.addr;
-        let proxy = match &config.token {
+        match &config.token {
             Some(token) => {
                 let inner = SocketAddr::from(([127, 0, 0, 1], server.port()));
                 let listener = std::net::TcpListener::bind(config.addr).map_err(|source| {
@@ -121,19 +120,20 @@ impl Live {
                     }
                 })?;
                 addr = listener.local_addr().unwrap_or(config.addr);
-                super::live_proxy::spawn(listener, inner, token.clone())
+                super::live_proxy::spawn(listener, inner, token.clone()).map_err(|source| {
+                    LiveError::Listen {
+                        addr: config.addr,
+                        source,
+                    }
+                })?;
             }
-            None => {
-                addr.set_port(server.port());
-                None
-            }
-        };
+            None => addr.set_port(server.port()),
+        }
         Ok(Live {
             _ctx: ctx,
             channels,
             server: Some(server),
             addr,
-            proxy,
         })
     }
 
@@ -168,8 +168,6 @@ impl Drop for Live {
         for c in self.channels.values() {
             c.close();
         }
-        // The proxy's thread ends with the process; it holds no data.
-        drop(self.proxy.take());
     }
 }
 

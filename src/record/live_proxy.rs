@@ -24,45 +24,26 @@ pub const HEAD_TIMEOUT: Duration = Duration::from_secs(5);
 pub const MAX_CLIENTS: usize = 16;
 
 /// Whether the request head `head` carries `token`, in its URL's query or
-/// as a bearer token.
+/// as a bearer token, as the console takes it.
 pub fn carries(head: &str, token: &str) -> bool {
     let mut lines = head.split("\r\n");
     let target = lines
         .next()
         .and_then(|l| l.split(' ').nth(1))
         .unwrap_or_default();
-    let in_query = target.split_once('?').is_some_and(|(_, q)| {
-        q.split('&')
-            .any(|kv| same(kv.strip_prefix("token="), token))
+    let query = target.split_once('?').map(|(_, q)| q);
+    let authorization = lines.find_map(|l| {
+        let (name, value) = l.split_once(':')?;
+        name.trim()
+            .eq_ignore_ascii_case("authorization")
+            .then_some(value)
     });
-    let in_header = lines.any(|l| {
-        l.split_once(':').is_some_and(|(name, value)| {
-            name.trim().eq_ignore_ascii_case("authorization")
-                && same(value.trim().strip_prefix("Bearer "), token)
-        })
-    });
-    in_query || in_header
+    crate::console::request_carries(token, authorization, query)
 }
 
-/// Compare without stopping at the first difference.
-fn same(given: Option<&str>, token: &str) -> bool {
-    let Some(given) = given else {
-        return false;
-    };
-    given.len() == token.len()
-        && given
-            .bytes()
-            .zip(token.bytes())
-            .fold(0u8, |acc, (a, b)| acc | (a ^ b))
-            == 0
-}
-
-/// Serve `listener`, passing connections with `token` on to `inner`.
-pub fn spawn(
-    listener: TcpListener,
-    inner: SocketAddr,
-    token: String,
-) -> Option<std::thread::JoinHandle<()>> {
+/// Serve `listener` on a thread of its own (until the process ends),
+/// passing connections with `token` on to `inner`.
+pub fn spawn(listener: TcpListener, inner: SocketAddr, token: String) -> std::io::Result<()> {
     let open = Arc::new(AtomicUsize::new(0));
     std::thread::Builder::new()
         .name("crab-foxglove-gate".into())
@@ -82,7 +63,7 @@ pub fn spawn(
                     });
             }
         })
-        .ok()
+        .map(drop)
 }
 
 fn refuse(mut client: TcpStream, status: &str, why: &str) {

@@ -76,7 +76,7 @@ pub struct Tick {
 #[derive(Debug, Clone, Default)]
 pub struct Reading {
     /// The metadata records by name (`crab`, `plan`, `result`).
-    pub meta: BTreeMap<String, BTreeMap<String, String>>,
+    pub meta: Metadata,
     /// Every tick, in order.
     pub ticks: Vec<Tick>,
     /// Whether the file read to its end.
@@ -87,6 +87,21 @@ impl Reading {
     /// A `crab` metadata entry.
     pub fn crab(&self, key: &str) -> Option<&str> {
         self.meta.get("crab")?.get(key).map(String::as_str)
+    }
+
+    /// The plan's files as the recording holds them (`file0`, `text0`, ...
+    /// of its `plan` record, base first), if it holds a plan.
+    pub fn plan_texts(&self) -> Option<Vec<(String, String)>> {
+        let record = self.meta.get("plan")?;
+        let files: Vec<(String, String)> = (0..)
+            .map_while(|i| {
+                Some((
+                    record.get(&format!("file{i}"))?.clone(),
+                    record.get(&format!("text{i}"))?.clone(),
+                ))
+            })
+            .collect();
+        (!files.is_empty()).then_some(files)
     }
 
     /// The recorded decisions, in order.
@@ -112,25 +127,43 @@ pub fn tick_ns(s: f64) -> u64 {
     (s.max(0.0) * 1e9).round() as u64
 }
 
+/// Metadata records by name, of MCAP bytes read up to the first record
+/// that does not read (so a file cut short gives what it has).
+pub type Metadata = BTreeMap<String, BTreeMap<String, String>>;
+
+/// The metadata records of the MCAP bytes `bytes`.
+pub fn metadata(bytes: &[u8]) -> Result<Metadata, ReadError> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(ReadError::NotMcap);
+    }
+    let options = mcap::read::Options::IgnoreEndMagic.into();
+    let mut meta = Metadata::new();
+    for record in mcap::read::LinearReader::new_with_options(bytes, options)?.map_while(Result::ok)
+    {
+        if let mcap::records::Record::Metadata(m) = record {
+            meta.insert(m.name, m.metadata);
+        }
+    }
+    Ok(meta)
+}
+
+/// Whether MCAP bytes end as a finished file does: the magic bytes again,
+/// after the summary.
+pub fn ends_whole(bytes: &[u8]) -> bool {
+    bytes.len() > 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC)
+}
+
 /// What replay needs of a recording, by name.
 const NEEDED: [Topic; 3] = [Topic::Detections, Topic::GameState, Topic::World];
 
 /// Read the MCAP bytes `bytes` for replay.
 pub fn read(bytes: &[u8]) -> Result<Reading, ReadError> {
-    if !bytes.starts_with(mcap::MAGIC) {
-        return Err(ReadError::NotMcap);
-    }
     let options = mcap::read::Options::IgnoreEndMagic.into();
     let mut reading = Reading {
-        complete: bytes.len() > 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC),
+        meta: metadata(bytes)?,
+        complete: ends_whole(bytes),
         ..Reading::default()
     };
-    for record in mcap::read::LinearReader::new_with_options(bytes, options)?.map_while(Result::ok)
-    {
-        if let mcap::records::Record::Metadata(m) = record {
-            reading.meta.insert(m.name, m.metadata);
-        }
-    }
     let mut ticks: BTreeMap<u64, Tick> = BTreeMap::new();
     let mut seen: BTreeMap<Topic, u64> = BTreeMap::new();
     for m in mcap::MessageStream::new_with_options(bytes, options)? {

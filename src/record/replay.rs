@@ -30,7 +30,7 @@ use crate::plan::decision::{DecisionClock, LastDecision};
 use crate::plan::reload::ActivePlan;
 use crate::protocol::Address;
 use crate::world::{
-    Controlled, GameState, Pitch, SetGameState, Side, StateSource, SwitchSides, Team, TeamColor,
+    Controlled, GameState, Pitch, SetGameState, Side, StateSource, SwitchSides, TeamColor,
     WorldParams,
 };
 
@@ -157,34 +157,12 @@ impl Endpoint for Nowhere {
     }
 }
 
-/// The game state named in the operator's words (`kickoff us`).
+/// The game state named in the operator's words (`kickoff us`), as the
+/// operator's own parser reads them.
 pub fn state_named(words: &str) -> Option<GameState> {
-    [
-        GameState::Stopped,
-        GameState::Normal,
-        GameState::Kickoff(Team::Us),
-        GameState::Kickoff(Team::Them),
-        GameState::Penalty(Team::Us),
-        GameState::Penalty(Team::Them),
-    ]
-    .into_iter()
-    .find(|s| crate::console::snapshot::state_words(*s) == words)
-}
-
-fn source_named(by: &str) -> Option<StateSource> {
-    Some(match by {
-        "start" | "operator" => StateSource::Operator,
-        "console" => StateSource::Console,
-        "referee" => StateSource::Referee,
-        "ball moved" => StateSource::BallMoved,
-        _ => return None,
-    })
-}
-
-fn side_named(s: &str) -> Option<Side> {
-    match s {
-        "left" => Some(Side::Left),
-        "right" => Some(Side::Right),
+    use crate::world::operator::{OperatorCommand, parse};
+    match parse(words) {
+        Ok(Some(OperatorCommand::Set(state))) => Some(state),
         _ => None,
     }
 }
@@ -223,7 +201,7 @@ impl Replay {
                 });
             }
         };
-        let goal = side_named(&meta("our_goal")).ok_or_else(|| ReplayError::Meta {
+        let goal = Side::named(&meta("our_goal")).ok_or_else(|| ReplayError::Meta {
             key: "our_goal",
             value: meta("our_goal"),
             wanted: "left or right",
@@ -327,7 +305,9 @@ fn state_message(s: &GameStateMsg) -> Result<Option<Input>, ReplayError> {
     if s.by == "switch" {
         return Ok(Some(Input::Switch));
     }
-    let source = source_named(&s.by).ok_or_else(|| bad(format!("unknown source {:?}", s.by)))?;
+    // The start's state is set as the operator sets one.
+    let by = if s.by == "start" { "operator" } else { &s.by };
+    let source = StateSource::named(by).ok_or_else(|| bad(format!("unknown source {:?}", s.by)))?;
     if source == StateSource::BallMoved {
         return Ok(None);
     }
@@ -338,6 +318,7 @@ fn state_message(s: &GameStateMsg) -> Result<Option<Input>, ReplayError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::Team;
 
     fn decision(robot: &str, goal: &str, action: &str) -> DecisionMsg {
         DecisionMsg {

@@ -176,7 +176,7 @@ fn game_state(
     sides: &Sides,
     changes: &mut MessageReader<GameStateChanged>,
 ) {
-    let our_goal = || side_name(sides.our_goal).to_string();
+    let our_goal = || sides.our_goal.name().to_string();
     if !r.started {
         r.started = true;
         r.our_goal = Some(sides.our_goal);
@@ -215,14 +215,6 @@ fn game_state(
             our_goal: our_goal(),
         };
         r.send(Item::GameState(msg));
-    }
-}
-
-/// `left` or `right`.
-pub fn side_name(side: crate::world::Side) -> &'static str {
-    match side {
-        crate::world::Side::Left => "left",
-        crate::world::Side::Right => "right",
     }
 }
 

@@ -52,6 +52,19 @@ pub enum StateSource {
 }
 
 impl StateSource {
+    /// Every source.
+    pub const ALL: [StateSource; 4] = [
+        StateSource::Operator,
+        StateSource::Console,
+        StateSource::Referee,
+        StateSource::BallMoved,
+    ];
+
+    /// The source `name` names ([`StateSource::name`]).
+    pub fn named(name: &str) -> Option<StateSource> {
+        StateSource::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     /// Its name in the recording.
     pub fn name(self) -> &'static str {
         match self {

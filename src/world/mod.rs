@@ -106,6 +106,21 @@ impl Side {
             Side::Right => 1.0,
         }
     }
+
+    /// `left` or `right`, as recordings name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+
+    /// The side `name` names ([`Side::name`]).
+    pub fn named(name: &str) -> Option<Side> {
+        [Side::Left, Side::Right]
+            .into_iter()
+            .find(|s| s.name() == name)
+    }
 }
 
 /// World parameters (`assets/world.ron`).
