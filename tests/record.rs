@@ -128,6 +128,41 @@ fn a_recorded_match_has_every_channel_the_plan_and_the_result() {
         }
     }
     assert_eq!(names, ["crab", "plan", "result"]);
+    // What Foxglove's and Lichtblick's readers need: every chunk indexes
+    // its messages, and every JSON schema gives each field one type and
+    // no arrays of arrays.
+    assert!(!summary.chunk_indexes.is_empty());
+    for c in &summary.chunk_indexes {
+        assert!(
+            !c.message_index_offsets.is_empty(),
+            "a chunk without messages: {c:?}"
+        );
+    }
+    for schema in summary.schemas.values() {
+        if schema.encoding != "jsonschema" {
+            continue;
+        }
+        let value: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        plain_types(&value, &schema.name);
+    }
+}
+
+/// Each `type` a single word, and no array whose items are arrays.
+fn plain_types(v: &serde_json::Value, name: &str) {
+    match v {
+        serde_json::Value::Object(o) => {
+            if let Some(t) = o.get("type") {
+                assert!(t.is_string(), "{name}: a type that is not one word: {t}");
+                if t == "array" {
+                    let item = o.get("items").and_then(|i| i.get("type"));
+                    assert!(item != Some(&"array".into()), "{name}: an array of arrays");
+                }
+            }
+            o.values().for_each(|x| plain_types(x, name));
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|x| plain_types(x, name)),
+        _ => {}
+    }
 }
 
 #[test]

@@ -47,8 +47,13 @@ pub struct SchemaData {
 }
 
 fn json_schema<T: JsonSchema>(name: &str) -> SchemaData {
+    // Foxglove's and Lichtblick's schema readers take one type a field
+    // (`"type": ["object", "null"]` makes them refuse the channel): a field
+    // that may be null says so with `"nullable": true` instead.
     let settings = schemars::generate::SchemaSettings::draft07().with(|o| {
         o.inline_subschemas = true;
+        o.transforms
+            .push(Box::new(schemars::transform::AddNullable::default()));
     });
     let schema = settings.into_generator().into_root_schema_for::<T>();
     SchemaData {
@@ -257,6 +262,16 @@ pub struct GameStateMsg {
     pub our_goal: String,
 }
 
+/// One action a decision considered (an object, not a pair: Foxglove's
+/// schema readers take no arrays of arrays).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConsideredMsg {
+    /// The action.
+    pub action: String,
+    /// The precondition that failed, or `None` for the action taken.
+    pub failed: Option<String>,
+}
+
 /// One decision of one of our robots, with why.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct DecisionMsg {
@@ -278,7 +293,7 @@ pub struct DecisionMsg {
     pub rule_line: usize,
     /// The actions considered in order, each with the precondition that
     /// failed (`None` for the one taken).
-    pub considered: Vec<(String, Option<String>)>,
+    pub considered: Vec<ConsideredMsg>,
     /// The action taken, if any.
     pub action: Option<String>,
     /// The instructions sent, in the text syntax.

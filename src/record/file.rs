@@ -7,10 +7,12 @@
 //!   wall time has passed, so a killed run leaves every message but those of
 //!   its last second, readable by any MCAP reader (it reads records up to
 //!   the first incomplete one).
-//! - **Checked at the start.** [`Recording::create`] writes the header,
-//!   the schemas and channels, the start metadata and a first chunk, and
-//!   flushes them: a path that cannot be written is an error before the
-//!   match starts, not a warning after it.
+//! - **Checked at the start.** [`Recording::create`] writes MCAP's magic
+//!   through to the file before anything else: a path that cannot be
+//!   written is an error before the match starts, not a warning after it.
+//!   The first chunk ends with the first second, not before: a chunk with
+//!   no message in it has no message index, and Lichtblick refuses a file
+//!   that has one.
 //! - **A full disk stops the recording, not the match.** The first write
 //!   that fails logs one warning naming the file and the error, and the
 //!   recording stops there: every later write is a no-op. What was flushed
@@ -59,6 +61,8 @@ pub struct Recording<W: Write + Seek> {
     sequence: u32,
     flushed: Instant,
     written: u64,
+    /// Messages written since the chunk last ended.
+    pending: bool,
     failed: Option<String>,
 }
 
@@ -90,7 +94,7 @@ impl Recording<BufWriter<File>> {
 impl<W: Write + Seek> Recording<W> {
     /// Start a recording on `out`, named `path` in messages.
     pub fn new(
-        out: W,
+        mut out: W,
         path: &Path,
         metadata: &[(&str, BTreeMap<String, String>)],
     ) -> Result<Recording<W>, RecordError> {
@@ -98,6 +102,17 @@ impl<W: Write + Seek> Recording<W> {
             path: path.to_path_buf(),
             source,
         };
+        // Can it be written? The magic goes through to the file, then the
+        // writer writes it again over itself.
+        let probe = |out: &mut W| -> std::io::Result<()> {
+            out.write_all(mcap::MAGIC)?;
+            out.flush()?;
+            out.rewind()
+        };
+        probe(&mut out).map_err(|source| RecordError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let mut writer = mcap::WriteOptions::new()
             .profile("")
             .library(concat!("crab ", env!("CARGO_PKG_VERSION")))
@@ -112,6 +127,16 @@ impl<W: Write + Seek> Recording<W> {
             .chunk_size(Some(4 << 20))
             .create(out)
             .map_err(mcap_error)?;
+        // The start metadata first, outside any chunk: written after the
+        // schemas, it would end a chunk that holds no message.
+        for (name, pairs) in metadata {
+            writer
+                .write_metadata(&mcap::records::Metadata {
+                    name: (*name).to_string(),
+                    metadata: pairs.clone(),
+                })
+                .map_err(mcap_error)?;
+        }
         let mut channels = BTreeMap::new();
         for topic in Topic::ALL {
             let schema = topic.schema();
@@ -128,15 +153,9 @@ impl<W: Write + Seek> Recording<W> {
                 .map_err(mcap_error)?;
             channels.insert(topic, id);
         }
-        for (name, pairs) in metadata {
-            writer
-                .write_metadata(&mcap::records::Metadata {
-                    name: (*name).to_string(),
-                    metadata: pairs.clone(),
-                })
-                .map_err(mcap_error)?;
-        }
-        writer.flush().map_err(mcap_error)?;
+        // No chunk is ended here: an empty one (schemas and channels, no
+        // message) has no message index, and Lichtblick (Foxglove's open
+        // fork) refuses a file with such a chunk.
         Ok(Recording {
             writer: Some(writer),
             path: path.to_path_buf(),
@@ -144,6 +163,7 @@ impl<W: Write + Seek> Recording<W> {
             sequence: 0,
             flushed: Instant::now(),
             written: 0,
+            pending: false,
             failed: None,
         })
     }
@@ -182,7 +202,10 @@ impl<W: Write + Seek> Recording<W> {
         };
         self.sequence = self.sequence.wrapping_add(1);
         match writer.write_to_known_channel(&header, data) {
-            Ok(()) => self.written += 1,
+            Ok(()) => {
+                self.written += 1;
+                self.pending = true;
+            }
             Err(e) => self.fail(e),
         }
     }
@@ -212,6 +235,11 @@ impl<W: Write + Seek> Recording<W> {
     /// End the chunk and flush the file now.
     pub fn flush(&mut self, now: Instant) {
         self.flushed = now;
+        // A chunk with no message has no message index (Lichtblick refuses
+        // a file with one): with nothing new, there is nothing to end.
+        if !std::mem::take(&mut self.pending) {
+            return;
+        }
         if let Some(writer) = self.writer.as_mut()
             && let Err(e) = writer.flush()
         {

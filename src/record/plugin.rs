@@ -147,7 +147,6 @@ impl RecordPlugin {
                 frames_every: (frames_fps > 0.0).then(|| 1.0 / frames_fps),
                 last_frame: None,
                 last_scene: None,
-                last_pitch: None,
                 started: false,
                 decided: NewDecisions::default(),
                 theirs: format!("color={:?}", ours.other()),

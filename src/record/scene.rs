@@ -41,8 +41,6 @@ pub struct SceneView {
     pub defend_point: Option<DVec2>,
     /// Our robots' catch-points.
     pub catch_points: Vec<DVec2>,
-    /// Whether to send the pitch too (it never changes).
-    pub with_pitch: bool,
 }
 
 /// The pitch frame's name.
@@ -163,9 +161,10 @@ pub fn scene(view: &SceneView, ns: u64) -> SceneUpdate {
         0.05,
         false,
     ));
-    if view.with_pitch {
-        entities.push(pitch);
-    }
+    // The pitch in every scene, though it never changes: a viewer that
+    // seeks shows only the last scene before the place it seeks to (zstd
+    // makes the repeat all but free).
+    entities.push(pitch);
     if let Some((b, v)) = view.ball {
         let mut ball = entity("ball", at);
         ball.spheres
@@ -245,7 +244,6 @@ mod tests {
             }],
             defend_point: Some(DVec2::new(-955.0, 0.0)),
             catch_points: vec![DVec2::new(300.0, -250.0)],
-            with_pitch: true,
         };
         let s = scene(&view, 1_500_000_000);
         let ids: Vec<&str> = s.entities.iter().map(|e| e.id.as_str()).collect();
@@ -263,13 +261,5 @@ mod tests {
             s.entities[0].timestamp,
             Some(Timestamp::new(1, 500_000_000))
         );
-        let without = scene(
-            &SceneView {
-                with_pitch: false,
-                ..view
-            },
-            0,
-        );
-        assert_eq!(without.entities[0].id, "ball");
     }
 }

@@ -46,7 +46,6 @@ pub struct Recorder {
     pub(super) frames_every: Option<f64>,
     pub(super) last_frame: Option<f64>,
     pub(super) last_scene: Option<f64>,
-    pub(super) last_pitch: Option<f64>,
     pub(super) started: bool,
     pub(super) decided: NewDecisions,
     /// How the other team's log lines are marked (`color=Yellow`).
@@ -99,11 +98,9 @@ impl NewDecisions {
                 considered: e
                     .considered
                     .iter()
-                    .map(|k| {
-                        (
-                            k.action.to_string(),
-                            k.failed.as_ref().map(|f| f.to_string()),
-                        )
+                    .map(|k| super::channels::ConsideredMsg {
+                        action: k.action.to_string(),
+                        failed: k.failed.as_ref().map(|f| f.to_string()),
                     })
                     .collect(),
                 action: e.action.map(str::to_string),
@@ -302,12 +299,6 @@ fn world(
     r.send(Item::World(tick, tracks));
     if !scene_due {
         return;
-    }
-    // The pitch does not move: once a second is enough to find it
-    // wherever one seeks.
-    view.with_pitch = r.last_pitch.is_none_or(|t| tick - t >= 1.0 - 1e-9);
-    if view.with_pitch {
-        r.last_pitch = Some(tick);
     }
     r.last_scene = Some(tick);
     r.send(Item::Scene(tick, view));
