@@ -212,3 +212,42 @@ fn a_camera_that_stops_is_reported_once_retried_and_our_robot_brakes() {
     drop(camera);
     until("the second outage", || s.outages() == 2);
 }
+
+/// What the vision thread found in its latest frame.
+fn latest(app: &bevy_app::App) -> tractor_crab::vision::pipeline::FrameDetections {
+    let input = app.world().resource::<VisionInput>();
+    let latest = input.latest.lock().unwrap();
+    latest.as_ref().map(|(_, d)| d.clone()).unwrap()
+}
+
+#[test]
+fn ranges_the_console_saves_are_used_by_the_running_pipeline_from_its_next_frame() {
+    use tractor_crab::vision::plugin::NewRanges;
+    let (mut app, _cameras, camera) = app();
+    let pitch = Pitch::built_in(0).unwrap();
+    let frame = Renderer::new(&pitch, None)
+        .unwrap()
+        .render(
+            &Drawing {
+                ball: Some((DVec2::new(100.0, 50.0), 1.0)),
+                robots: vec![],
+            },
+            1,
+        )
+        .unwrap();
+    show(&mut app, &camera, &frame);
+    assert!(
+        latest(&app).ball.is_some(),
+        "the ball with the pitch's ranges"
+    );
+    // A red range no pixel is in: the next frame shows no ball.
+    let mut hsv = pitch.spec.hsv;
+    hsv.red = ((0, 255, 255), (0, 255, 255));
+    let ranges = app.world().resource::<NewRanges>().clone();
+    ranges.publish(hsv);
+    show(&mut app, &camera, &frame);
+    assert!(latest(&app).ball.is_none(), "{:?}", latest(&app));
+    ranges.publish(pitch.spec.hsv);
+    show(&mut app, &camera, &frame);
+    assert!(latest(&app).ball.is_some());
+}

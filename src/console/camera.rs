@@ -61,6 +61,8 @@ pub struct CameraFeed {
     pub pitch_file: Option<PathBuf>,
     /// Closed when the run ends.
     pub gate: OpenCvGate,
+    /// The running pipeline's new ranges, handed over on a save.
+    pub pipeline: Option<crate::vision::plugin::NewRanges>,
 }
 
 impl CameraFeed {
@@ -72,6 +74,7 @@ impl CameraFeed {
             samples: Arc::default(),
             pitch_file,
             gate: OpenCvGate::default(),
+            pipeline: None,
         }
     }
 
@@ -155,6 +158,10 @@ impl CameraFeed {
             ));
         }
         calibrate::save_colours(&path, &sampled).map_err(|e| Refused(500, e.to_string()))?;
+        // The running pipeline sees with what was saved from its next frame.
+        if let Some(pipeline) = &self.pipeline {
+            pipeline.publish(ranges);
+        }
         Ok(path)
     }
 }

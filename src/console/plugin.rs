@@ -128,11 +128,15 @@ impl Plugin for ConsolePlugin {
             world.get_resource::<Pitch>(),
         ) && let Ok(mut camera) = console.camera.write()
         {
-            *camera = Some(super::camera::CameraFeed::new(
+            let mut feed = super::camera::CameraFeed::new(
                 frames.0.clone(),
                 pitch.spec.hsv,
                 console.pitch_file.clone(),
-            ));
+            );
+            feed.pipeline = world
+                .get_resource::<crate::vision::plugin::NewRanges>()
+                .cloned();
+            *camera = Some(feed);
         }
         app.insert_resource(console)
             .init_resource::<FrameClock>()

@@ -11,11 +11,14 @@
 //! - [`plugin`]: the vision thread of a live run and its `Ingest` system.
 
 pub mod annotate;
+pub mod blobs;
 pub mod calibrate;
+pub mod classify;
 pub mod lens;
 pub mod picker;
 pub mod pipeline;
 pub mod plugin;
+pub mod reference;
 pub mod render;
 pub mod source;
 pub mod window;

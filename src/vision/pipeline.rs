@@ -1,35 +1,45 @@
-//! The detection pipeline (spec section 6): undistort, blur, crop, HSV,
-//! thresholds, contours, size and shape filters, plates and ball.
+//! The detection pipeline (spec section 6): colour classes of the raw frame, blobs, size and shape filters, plates and ball.
+//!
+//! The raw frame's pixels inside the pitch crop go through one lookup table
+//! to their colour classes, and run-length connected components give the
+//! blobs ([`super::classify`]); only the blob centres are corrected for the
+//! lens. Nothing is undistorted or blurred whole (the 2016 steps, kept in
+//! [`super::reference`] to check this against).
 //!
 //! Plates: a team-colour centre dot (blue or yellow) with the corner dots
 //! (green or pink) around it; the majority corner colour names the robot;
 //! the odd dot sits at the plate's back-left corner, so the heading is the
 //! direction from it to the centre turned `heading_offset` (45) degrees
 //! counter-clockwise. Ball: a red blob of plausible size and roundness that
-//! is not on a plate. Positions: `px` in the input frame (the undistorted
-//! centroid mapped back through the lens), `mm` in the pitch frame.
+//! is not on a plate. Positions: `px` in the input frame (the blob's
+//! centroid there), `mm` in the pitch frame (from the centroid with the
+//! lens taken out).
 
 use glam::DVec2;
-use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
+use opencv::core::{self, Mat, Vector};
 use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::VisionError;
+use super::blobs::Blobs;
+use super::classify::{ColourTable, Spans, channel_tables};
 use super::lens::Lens;
 use super::render::Marker;
 use crate::world::pitch::HsvRange;
 use crate::world::{BallDetection, Pitch, PlateColor, RobotDetection, TeamColor};
 
-/// A coloured blob in the undistorted image.
+/// A coloured blob.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Blob {
     /// Its colour.
     pub colour: Marker,
     /// Centroid, undistorted pixels.
     pub at: DVec2,
+    /// Centroid in the input frame, pixels.
+    pub raw: DVec2,
     /// Area, pixels.
     pub area: f64,
-    /// Radius of the enclosing circle, pixels.
+    /// Radius of a circle round it, pixels.
     pub radius: f64,
 }
 
@@ -42,56 +52,33 @@ pub struct FrameDetections {
     pub robots: Vec<RobotDetection>,
 }
 
-/// The pipeline for one pitch, with its undistortion maps and crop mask
+/// The pipeline for one pitch, with its colour table and crop spans
 /// computed once.
 pub struct Pipeline {
     pitch: Pitch,
     lens: Lens,
-    maps: (Mat, Mat),
-    crop: Mat,
-    tables: [Mat; 3],
-    weak_v: Mat,
-    // Scratch images, reused between frames.
-    undistorted: Mat,
-    blurred: Mat,
-    hsv: Mat,
-    channels: Vector<Mat>,
-    bits: [Mat; 3],
-    scratch: Mat,
-    colours: Mat,
-    weak: Mat,
-    mask: Mat,
-    strong: Mat,
+    spans: Spans,
+    table: std::sync::Arc<ColourTable>,
+    finder: Blobs,
+    /// A continuous copy of a frame that is not.
+    copy: Mat,
 }
 
-/// The bit of each colour in the per-pixel colour mask.
-fn bit(colour: Marker) -> u8 {
-    match colour {
-        Marker::Red => 1,
-        Marker::Yellow => 2,
-        Marker::Blue => 4,
-        Marker::Green => 8,
-        Marker::Pink => 16,
-    }
+/// A pitch's five HSV ranges by colour.
+pub fn ranges(pitch: &Pitch) -> [(Marker, HsvRange); 5] {
+    let h = pitch.spec.hsv;
+    [
+        (Marker::Red, h.red),
+        (Marker::Yellow, h.yellow),
+        (Marker::Blue, h.blue),
+        (Marker::Green, h.green),
+        (Marker::Pink, h.pink),
+    ]
 }
 
-/// Lookup tables for H, S and V: entry `x` has the bit of every colour
-/// whose range admits `x` in that channel (red's hue wraps past 180). The
-/// AND of the three lookups is every colour's threshold in one pass.
-fn lookup_tables(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError> {
-    let mut tables = [[0u8; 256]; 3];
-    for &(colour, ((h0, s0, v0), (h1, s1, v1))) in ranges {
-        for x in 0..256u16 {
-            let hue =
-                (h0..=h1).contains(&x) || (h1 > 180 && x + 180 <= h1 && x + 180 >= h0.max(180));
-            let lows = [hue, (s0..=s1).contains(&x), (v0..=v1).contains(&x)];
-            for (t, ok) in tables.iter_mut().zip(lows) {
-                if ok {
-                    t[usize::from(x)] |= bit(colour);
-                }
-            }
-        }
-    }
+/// Channel tables as OpenCV `Mat`s, for `core::lut`.
+pub fn lookup_mats(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError> {
+    let tables = channel_tables(ranges, super::classify::bit);
     let make = |t: &[u8; 256]| -> Result<Mat, VisionError> { Ok(Mat::from_slice(t)?.try_clone()?) };
     Ok([make(&tables[0])?, make(&tables[1])?, make(&tables[2])?])
 }
@@ -99,7 +86,7 @@ fn lookup_tables(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError>
 /// The pixels of a BGR frame inside one HSV range, as the pipeline
 /// thresholds them (255 inside, 0 outside): the preview of a calibration.
 pub fn colour_mask(frame: &Mat, range: HsvRange) -> Result<Mat, VisionError> {
-    let tables = lookup_tables(&[(Marker::Red, range)])?;
+    let tables = lookup_mats(&[(Marker::Red, range)])?;
     let mut hsv = Mat::default();
     imgproc::cvt_color(frame, &mut hsv, imgproc::COLOR_BGR2HSV, 0)?;
     let mut channels: Vector<Mat> = Vector::new();
@@ -121,103 +108,68 @@ pub fn colour_mask(frame: &Mat, range: HsvRange) -> Result<Mat, VisionError> {
     Ok(out)
 }
 
+/// A frame's bytes, row after row (through `copy` when the frame is not
+/// continuous).
+fn bytes<'a>(frame: &'a Mat, copy: &'a mut Mat) -> Result<&'a [u8], VisionError> {
+    if frame.is_continuous() {
+        return Ok(frame.data_bytes()?);
+    }
+    frame.copy_to(copy)?;
+    Ok(copy.data_bytes()?)
+}
+
 impl Pipeline {
     /// Set up for a pitch and frames of its image size.
     pub fn new(pitch: &Pitch) -> Result<Pipeline, VisionError> {
-        let lens = Lens::of(pitch);
         let size = super::lens::frame_size(pitch);
-        let maps = lens.undistort_maps(size)?;
-        let mut crop = Mat::new_size_with_default(size, core::CV_8UC1, Scalar::all(0.0))?;
-        let polygon: Vector<Point> = pitch
-            .spec
-            .crop
-            .iter()
-            .map(|&(x, y)| Point::new(x.round() as i32, y.round() as i32))
-            .collect();
-        imgproc::fill_poly(
-            &mut crop,
-            &Vector::<Vector<Point>>::from_iter([polygon]),
-            Scalar::all(255.0),
-            imgproc::LINE_8,
-            0,
-            Point::new(0, 0),
-        )?;
-        let h = pitch.spec.hsv;
-        let ranges = [
-            (Marker::Red, h.red),
-            (Marker::Yellow, h.yellow),
-            (Marker::Blue, h.blue),
-            (Marker::Green, h.green),
-            (Marker::Pink, h.pink),
-        ];
-        let tables = lookup_tables(&ranges)?;
-        let f = pitch.spec.vision.hysteresis.clamp(0.0, 1.0);
-        let relax = |x: u16| (f64::from(x) * f).floor() as u16;
-        let weak = ranges.map(|(c, ((h0, s0, v0), hi))| match c {
-            Marker::Green | Marker::Pink => (c, ((h0, s0, relax(v0)), hi)),
-            _ => (c, ((h0, s0, v0), hi)),
-        });
-        let [_, _, weak_v] = lookup_tables(&weak)?;
         Ok(Pipeline {
             pitch: pitch.clone(),
-            lens,
-            maps,
-            crop,
-            tables,
-            weak_v,
-            undistorted: Mat::default(),
-            blurred: Mat::default(),
-            hsv: Mat::default(),
-            channels: Vector::new(),
-            bits: [Mat::default(), Mat::default(), Mat::default()],
-            scratch: Mat::default(),
-            colours: Mat::default(),
-            weak: Mat::default(),
-            mask: Mat::default(),
-            strong: Mat::default(),
+            lens: Lens::of(pitch),
+            spans: Spans::of_polygon(&pitch.spec.crop, size.width, size.height)?,
+            table: ColourTable::shared(&ranges(pitch), pitch.spec.vision.hysteresis)?,
+            finder: Blobs::default(),
+            copy: Mat::default(),
         })
     }
 
-    /// Blobs of one colour in the current HSV image: connected pixels of
-    /// the relaxed range holding at least one of the range itself.
-    fn blobs(&mut self, colour: Marker) -> Result<Vec<Blob>, VisionError> {
-        let bit = Scalar::all(f64::from(bit(colour)));
-        core::bitwise_and(&self.weak, &bit, &mut self.mask, &core::no_array())?;
-        core::bitwise_and(&self.colours, &bit, &mut self.strong, &core::no_array())?;
-        let mut contours: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours(
-            &self.mask,
-            &mut contours,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-            Point::new(0, 0),
-        )?;
-        let mut out = Vec::new();
-        for c in contours.iter() {
-            // Area from the filled region (contour area undercounts tiny blobs).
-            let rect = imgproc::bounding_rect(&c)?;
-            if core::count_non_zero(&Mat::roi(&self.strong, rect)?)? == 0 {
-                continue;
-            }
-            let roi = Mat::roi(&self.mask, rect)?;
-            let m = imgproc::moments(&roi, true)?;
-            if m.m00 <= 0.0 {
-                continue;
-            }
-            let at = DVec2::new(
-                f64::from(rect.x) + m.m10 / m.m00,
-                f64::from(rect.y) + m.m01 / m.m00,
-            );
-            let (mut centre, mut radius) = (core::Point2f::default(), 0f32);
-            imgproc::min_enclosing_circle(&c, &mut centre, &mut radius)?;
-            out.push(Blob {
-                colour,
-                at,
-                area: m.m00,
-                radius: f64::from(radius) + 0.5,
-            });
-        }
-        Ok(out)
+    /// Take new HSV ranges (the console saved a calibration): the colour
+    /// table is compiled again.
+    pub fn set_ranges(&mut self, hsv: crate::world::pitch::HsvRanges) -> Result<(), VisionError> {
+        let mut pitch = self.pitch.clone();
+        pitch.spec.hsv = hsv;
+        self.table = ColourTable::shared(&ranges(&pitch), pitch.spec.vision.hysteresis)?;
+        self.pitch = pitch;
+        Ok(())
+    }
+
+    /// Every blob of a checked frame: connected pixels of a colour's class
+    /// (the relaxed range for the corner colours) holding at least one
+    /// pixel of the range itself, centres corrected for the lens.
+    pub fn blobs(&mut self, frame: &Mat) -> Result<Vec<Blob>, VisionError> {
+        self.blobs_sized(frame, 0.0, f64::INFINITY)
+    }
+
+    /// The blobs of an area from `lo` to `hi` pixels (only those are
+    /// corrected for the lens, the costly part).
+    fn blobs_sized(&mut self, frame: &Mat, lo: f64, hi: f64) -> Result<Vec<Blob>, VisionError> {
+        let mut copy = std::mem::take(&mut self.copy);
+        let width = self.pitch.spec.image.width as usize;
+        let found = self
+            .finder
+            .find(bytes(frame, &mut copy)?, width, &self.spans, &self.table);
+        self.copy = copy;
+        let lens = self.lens;
+        Ok(found
+            .into_iter()
+            .filter(|b| b.strong && (lo..=hi).contains(&f64::from(b.area)))
+            .map(|b| Blob {
+                colour: b.colour,
+                at: lens.undistort(b.at),
+                raw: b.at,
+                area: f64::from(b.area),
+                radius: b.radius,
+            })
+            .collect())
     }
 
     /// Expected blob area in pixels for a marker of `diameter` mm, with the
@@ -230,9 +182,18 @@ impl Pipeline {
         (lo, hi)
     }
 
-    /// Undistorted pixel to pitch mm, and to a detection's input-frame pixel.
-    fn coordinates(&self, at: DVec2) -> (DVec2, DVec2) {
-        (self.lens.distort(at), self.pitch.to_pitch.apply(at))
+    /// HSV's V (the largest of B, G and R) of the frame's pixel at `p`.
+    fn value(&self, frame: &[u8], p: DVec2) -> Option<u8> {
+        let (w, h) = (
+            self.pitch.spec.image.width as i64,
+            self.pitch.spec.image.height as i64,
+        );
+        let (x, y) = (p.x.round() as i64, p.y.round() as i64);
+        if !(0..w).contains(&x) || !(0..h).contains(&y) {
+            return None;
+        }
+        let i = ((y * w + x) * 3) as usize;
+        frame.get(i..i + 3).map(|p| p[0].max(p[1]).max(p[2]))
     }
 
     /// Run the pipeline on one BGR frame.
@@ -260,45 +221,26 @@ impl Pipeline {
                 frame.channels()
             )));
         }
-        super::lens::remap(frame, &mut self.undistorted, &self.maps, false)?;
-        let k = self.pitch.spec.vision.blur.max(1) | 1;
-        imgproc::gaussian_blur(
-            &self.undistorted,
-            &mut self.blurred,
-            Size::new(k, k),
-            0.0,
-            0.0,
-            core::BORDER_DEFAULT,
-        )?;
-        imgproc::cvt_color(&self.blurred, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
-        // Every colour's threshold at once: look up H, S and V, AND the bits.
-        core::split(&self.hsv, &mut self.channels)?;
-        for (i, bits) in self.bits.iter_mut().enumerate() {
-            core::lut(&self.channels.get(i)?, &self.tables[i], bits)?;
-        }
-        let [h, s, v] = &mut self.bits;
-        // H and S inside the crop, then the V of the range and of the
-        // hysteresis's wider one.
-        core::bitwise_and(&*h, &*s, &mut self.scratch, &core::no_array())?;
-        core::bitwise_and(&self.scratch, &self.crop, h, &core::no_array())?;
-        core::bitwise_and(&*h, &*v, &mut self.colours, &core::no_array())?;
-        core::lut(&self.channels.get(2)?, &self.weak_v, v)?;
-        core::bitwise_and(&*h, &*v, &mut self.weak, &core::no_array())?;
         let v = self.pitch.spec.vision;
         let (c_lo, c_hi) = self.area_range(v.centre_dot);
         let (d_lo, d_hi) = self.area_range(v.corner_dot);
         let (b_lo, b_hi) = self.area_range(v.ball);
-        let mut corners = self.blobs(Marker::Green)?;
-        corners.extend(self.blobs(Marker::Pink)?);
-        corners.retain(|b| (d_lo..=d_hi).contains(&b.area));
+        let blobs = self.blobs_sized(frame, c_lo.min(d_lo).min(b_lo), c_hi.max(d_hi).max(b_hi))?;
+        let of = |colour: Marker| blobs.iter().filter(move |b| b.colour == colour).copied();
+        let corners: Vec<Blob> = of(Marker::Green)
+            .chain(of(Marker::Pink))
+            .filter(|b| (d_lo..=d_hi).contains(&b.area))
+            .collect();
+        let mut copy = std::mem::take(&mut self.copy);
+        let bytes = bytes(frame, &mut copy)?;
         let mut robots = Vec::new();
         let mut plates = Vec::new();
         for team in [TeamColor::Blue, TeamColor::Yellow] {
-            for centre in self.blobs(team.into())? {
+            for centre in of(team.into()) {
                 if !(c_lo..=c_hi).contains(&centre.area) {
                     continue;
                 }
-                if let Some(r) = self.plate(team, &centre, &corners) {
+                if let Some(r) = self.plate(bytes, team, &centre, &corners) {
                     plates.push((centre.at, centre.area, r));
                 }
             }
@@ -319,7 +261,7 @@ impl Pipeline {
         let plate_px = v.plate / v.mm_per_px;
         let mut ball = None;
         let mut best = 0.0;
-        for b in self.blobs(Marker::Red)? {
+        for b in of(Marker::Red) {
             let round = b.area / (std::f64::consts::PI * b.radius * b.radius);
             let on_plate = plates
                 .iter()
@@ -330,15 +272,25 @@ impl Pipeline {
                 && b.area > best
             {
                 best = b.area;
-                let (px, mm) = self.coordinates(b.at);
-                ball = Some(BallDetection { px, mm });
+                ball = Some(BallDetection {
+                    px: b.raw,
+                    mm: self.pitch.to_pitch.apply(b.at),
+                });
             }
         }
-        Ok(FrameDetections { ball, robots })
+        let found = FrameDetections { ball, robots };
+        self.copy = copy;
+        Ok(found)
     }
 
     /// A plate around `centre`, if its corner dots are there.
-    fn plate(&self, team: TeamColor, centre: &Blob, corners: &[Blob]) -> Option<RobotDetection> {
+    fn plate(
+        &self,
+        frame: &[u8],
+        team: TeamColor,
+        centre: &Blob,
+        corners: &[Blob],
+    ) -> Option<RobotDetection> {
         let v = self.pitch.spec.vision;
         let expected = v.corner_offset * std::f64::consts::SQRT_2 / v.mm_per_px;
         let (lo, hi) = (
@@ -376,11 +328,8 @@ impl Pipeline {
         let dark = (0..by_angle.len())
             .filter(|&i| {
                 let side = (by_angle[i] + by_angle[(i + 1) % by_angle.len()]) / 2.0;
-                let probe = centre.at + side * 0.8;
-                let (x, y) = (probe.x.round() as i32, probe.y.round() as i32);
-                self.hsv
-                    .at_2d::<core::Vec3b>(y, x)
-                    .is_ok_and(|p| p[2] < 110)
+                let probe = self.lens.distort(centre.at + side * 0.8);
+                self.value(frame, probe).is_some_and(|v| v < 110)
             })
             .count();
         if dark < 2 {
@@ -404,7 +353,7 @@ impl Pipeline {
             [] if around.len() == 3 => centre.at * 4.0 - around.iter().map(|b| b.at).sum::<DVec2>(),
             _ => return None,
         };
-        let (px, mm) = self.coordinates(centre.at);
+        let (px, mm) = (centre.raw, self.pitch.to_pitch.apply(centre.at));
         let odd_mm = self.pitch.to_pitch.apply(odd_at);
         let d = mm - odd_mm;
         let heading =

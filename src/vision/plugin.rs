@@ -80,6 +80,25 @@ pub type LatestFrame = Arc<Mutex<Option<(opencv::core::Mat, FrameDetections)>>>;
 #[derive(Resource, Clone)]
 pub struct FrameFeed(pub LatestFrame);
 
+/// Colour ranges for the running pipeline, put here when the console saves
+/// a calibration: the vision thread takes them before its next frame and
+/// compiles its colour table again.
+#[derive(Resource, Clone, Default)]
+pub struct NewRanges(pub Arc<Mutex<Option<crate::world::pitch::HsvRanges>>>);
+
+impl NewRanges {
+    /// Hand `hsv` to the pipeline.
+    pub fn publish(&self, hsv: crate::world::pitch::HsvRanges) {
+        // A poisoned cell holds at worst an older range set: replace it.
+        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(hsv);
+    }
+
+    /// The ranges published since the last take, if any.
+    pub fn take(&self) -> Option<crate::world::pitch::HsvRanges> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+}
+
 /// The vision thread's output, and its counters.
 #[derive(Resource)]
 pub struct VisionInput {
@@ -186,10 +205,20 @@ impl Plugin for VisionPlugin {
         let status = Arc::new(VisionStatus::default());
         let latest: LatestFrame = Arc::default();
         let (shared, retry, last) = (status.clone(), self.retry, latest.clone());
+        let ranges = NewRanges::default();
+        let new_ranges = ranges.clone();
         let (stop, stopping) = crossbeam_channel::bounded::<()>(0);
         let handle = std::thread::Builder::new()
             .name("vision".into())
-            .spawn(move || run(opener, &pitch, &tx, &shared, &last, retry, &stopping))
+            .spawn(move || {
+                let output = Output {
+                    tx: &tx,
+                    status: &shared,
+                    latest: &last,
+                    ranges: &new_ranges,
+                };
+                run(opener, &pitch, &output, retry, &stopping)
+            })
             .map_err(|e| tracing::error!("the vision thread did not start: {e}"))
             .ok();
         app.insert_resource(VisionThread {
@@ -197,6 +226,7 @@ impl Plugin for VisionPlugin {
             handle,
         });
         app.insert_resource(FrameFeed(latest.clone()));
+        app.insert_resource(ranges);
         app.insert_resource(VisionInput {
             rx,
             latest,
@@ -210,15 +240,21 @@ impl Plugin for VisionPlugin {
 /// The vision thread: open, read and process until the source stops, then
 /// report once and reopen every `retry`; ends when `stop` disconnects (the
 /// app is gone).
-fn run(
-    mut open: Opener,
-    pitch: &Pitch,
-    tx: &Sender<Seen>,
-    status: &Arc<VisionStatus>,
-    latest: &LatestFrame,
-    retry: Duration,
-    stop: &Receiver<()>,
-) {
+/// Where the vision thread's results go, and where new ranges come from.
+struct Output<'a> {
+    tx: &'a Sender<Seen>,
+    status: &'a Arc<VisionStatus>,
+    latest: &'a LatestFrame,
+    ranges: &'a NewRanges,
+}
+
+fn run(mut open: Opener, pitch: &Pitch, out: &Output, retry: Duration, stop: &Receiver<()>) {
+    let Output {
+        tx,
+        status,
+        latest,
+        ranges,
+    } = *out;
     let stopped = || matches!(stop.try_recv(), Err(TryRecvError::Disconnected));
     let mut pipeline = match Pipeline::new(pitch) {
         Ok(p) => p,
@@ -262,6 +298,12 @@ fn run(
                     };
                     reported = false;
                     status.delivering.store(true, Ordering::Release);
+                    if let Some(hsv) = ranges.take() {
+                        match pipeline.set_ranges(hsv) {
+                            Ok(()) => tracing::info!("vision: new colour ranges in use"),
+                            Err(e) => tracing::warn!("vision: the new colour ranges: {e}"),
+                        }
+                    }
                     let at = Instant::now();
                     match pipeline.process(&frame) {
                         Ok(detections) => {
