@@ -17,9 +17,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
 use opencv::{calib3d, imgproc};
-use tractor_crab::vision::classify::ColourTable;
+use tractor_crab::vision::classify::{ColourTable, ranges};
 use tractor_crab::vision::lens::Lens;
-use tractor_crab::vision::pipeline::{Pipeline, ranges};
+use tractor_crab::vision::pipeline::Pipeline;
 use tractor_crab::vision::render::{Drawing, DrawnRobot, Renderer};
 use tractor_crab::world::{Pitch, PlateColor, TeamColor};
 

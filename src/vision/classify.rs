@@ -9,8 +9,8 @@
 //!   is exactly what the HSV ranges say, red's hue wrap included;
 //! - [`Spans`] is the pitch crop as a list of row spans, so pixels off the
 //!   pitch are never read;
-//! - [`super::blobs`] classifies the spans' pixels through the table and
-//!   joins them into blobs.
+//! - the `blobs` module classifies the spans' pixels through the table
+//!   and joins them into blobs.
 //!
 //! Only blob centres are then corrected for the lens (the pipeline's job).
 
@@ -32,6 +32,18 @@ pub const COLOURS: [Marker; 5] = [
     Marker::Green,
     Marker::Pink,
 ];
+
+/// A pitch's five HSV ranges by colour.
+pub fn ranges(pitch: &crate::world::Pitch) -> [(Marker, HsvRange); 5] {
+    let h = pitch.spec.hsv;
+    [
+        (Marker::Red, h.red),
+        (Marker::Yellow, h.yellow),
+        (Marker::Blue, h.blue),
+        (Marker::Green, h.green),
+        (Marker::Pink, h.pink),
+    ]
+}
 
 /// The class bit of a colour's strict range.
 pub fn bit(colour: Marker) -> u8 {
@@ -294,7 +306,7 @@ pub(crate) mod testing {
     use std::sync::OnceLock;
 
     pub(crate) fn ranges_of(pitch: usize) -> Vec<(Marker, HsvRange)> {
-        crate::vision::pipeline::ranges(&Pitch::built_in(pitch as u8).expect("pitch")).to_vec()
+        ranges(&Pitch::built_in(pitch as u8).expect("pitch")).to_vec()
     }
 
     /// Pitch 0's table (red's hue wraps: 177 to 192) and pitch 1's.

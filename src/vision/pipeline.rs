@@ -4,7 +4,7 @@
 //! to their colour classes, and run-length connected components give the
 //! blobs ([`super::classify`]); only the blob centres are corrected for the
 //! lens. Nothing is undistorted or blurred whole (the 2016 steps, kept in
-//! [`super::reference`] to check this against).
+//! the `reference` module to check this against).
 //!
 //! Plates: a team-colour centre dot (blue or yellow) with the corner dots
 //! (green or pink) around it; the majority corner colour names the robot;
@@ -22,7 +22,7 @@ use opencv::prelude::*;
 
 use super::VisionError;
 use super::blobs::Blobs;
-use super::classify::{ColourTable, Spans, channel_tables};
+use super::classify::{ColourTable, Spans, channel_tables, ranges};
 use super::lens::Lens;
 use super::render::Marker;
 use crate::world::pitch::HsvRange;
@@ -62,18 +62,6 @@ pub struct Pipeline {
     finder: Blobs,
     /// A continuous copy of a frame that is not.
     copy: Mat,
-}
-
-/// A pitch's five HSV ranges by colour.
-pub fn ranges(pitch: &Pitch) -> [(Marker, HsvRange); 5] {
-    let h = pitch.spec.hsv;
-    [
-        (Marker::Red, h.red),
-        (Marker::Yellow, h.yellow),
-        (Marker::Blue, h.blue),
-        (Marker::Green, h.green),
-        (Marker::Pink, h.pink),
-    ]
 }
 
 /// Channel tables as OpenCV `Mat`s, for `core::lut`.

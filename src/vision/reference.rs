@@ -10,9 +10,10 @@ use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
 use opencv::imgproc;
 
 use super::VisionError;
+use super::classify::ranges;
 use super::classify::{COLOURS, bit};
 use super::lens::Lens;
-use super::pipeline::{Blob, lookup_mats, ranges};
+use super::pipeline::{Blob, lookup_mats};
 use super::render::Marker;
 use crate::world::Pitch;
 
