@@ -17,7 +17,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
 use opencv::{calib3d, imgproc};
-use tractor_crab::vision::classify::{ColourTable, ranges};
+use tractor_crab::vision::classify::{ColourTable, crop_mask, ranges};
 use tractor_crab::vision::lens::Lens;
 use tractor_crab::vision::pipeline::Pipeline;
 use tractor_crab::vision::render::{Drawing, DrawnRobot, Renderer};
@@ -61,15 +61,7 @@ impl SeedSteps {
     fn new(pitch: &Pitch) -> SeedSteps {
         let lens = Lens::of(pitch);
         let size = tractor_crab::vision::lens::frame_size(pitch);
-        let mut mask = Mat::new_size_with_default(size, core::CV_8UC1, Scalar::all(0.0)).unwrap();
-        let polygon: Vector<Point> = pitch
-            .spec
-            .crop
-            .iter()
-            .map(|&(x, y)| Point::new(x as i32, y as i32))
-            .collect();
-        imgproc::fill_convex_poly(&mut mask, &polygon, Scalar::all(255.0), imgproc::LINE_8, 0)
-            .unwrap();
+        let mask = crop_mask(&pitch.spec.crop, size.width, size.height).unwrap();
         let mut list = Vec::new();
         for (_, ((h0, s0, v0), (h1, s1, v1))) in ranges(pitch) {
             let s = |h: u16, s: u16, v: u16| Scalar::new(h.into(), s.into(), v.into(), 0.0);

@@ -1,5 +1,7 @@
 //! The live Foxglove view: a simulated match served over the Foxglove WebSocket protocol advertises every channel and streams scenes that decode to four robots and a ball; any address but loopback needs a token, and the token gate refuses connections without it.
 
+mod common;
+
 use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
@@ -144,26 +146,7 @@ fn an_address_but_loopback_without_a_token_exits_2_before_the_match() {
             "give --record FILE or --foxglove too",
         ),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_crab"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args([
-                "--plan",
-                "game",
-                "--sim",
-                "--no-console",
-                "--minutes",
-                "0.01",
-            ])
-            .args(&args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(says), "{args:?}: {err}");
-        assert!(
-            !String::from_utf8_lossy(&o.stdout).contains("simulated match"),
-            "{args:?}: refused before the match"
-        );
+        common::refused_before_a_sim_match(&args, says);
     }
 }
 

@@ -1,5 +1,7 @@
 //! Recording: a simulated match recorded to MCAP reads back, with the mcap crate and with Python's mcap package, survives SIGKILL, and bad input exits 2.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -336,25 +338,7 @@ fn bad_recording_flags_exit_2_with_a_message() {
         ),
     ];
     for (args, says) in cases {
-        let o = crab()
-            .args([
-                "--plan",
-                "game",
-                "--sim",
-                "--no-console",
-                "--minutes",
-                "0.01",
-            ])
-            .args(&args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(says), "{args:?}: {err}");
-        assert!(
-            !String::from_utf8_lossy(&o.stdout).contains("simulated match"),
-            "{args:?}: refused before the match"
-        );
+        common::refused_before_a_sim_match(&args, says);
     }
     // crab sim --record names a directory; a file there is refused.
     let file = dir.join("a-file");

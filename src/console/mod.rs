@@ -63,14 +63,10 @@ pub enum ConsoleError {
 impl ConsoleConfig {
     /// Check the settings: any address but loopback needs a token.
     pub fn new(addr: SocketAddr, token: Option<String>) -> Result<ConsoleConfig, ConsoleError> {
-        if let Some(t) = &token
-            && !token_is_valid(t)
-        {
-            return Err(ConsoleError::BadToken);
-        }
-        if !addr.ip().is_loopback() && token.is_none() {
-            return Err(ConsoleError::NeedsToken(addr));
-        }
+        access(addr, token.as_deref()).map_err(|refused| match refused {
+            AccessRefused::BadToken => ConsoleError::BadToken,
+            AccessRefused::NeedsToken => ConsoleError::NeedsToken(addr),
+        })?;
         Ok(ConsoleConfig {
             addr,
             token,
@@ -78,6 +74,28 @@ impl ConsoleConfig {
             limits: limits::Limits::default(),
         })
     }
+}
+
+/// Why an address and token are refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AccessRefused {
+    /// The token is not one [`token_is_valid`] takes.
+    BadToken,
+    /// An address other than loopback without a token.
+    NeedsToken,
+}
+
+/// The rule of every server crab runs (the console, the Foxglove live
+/// view): loopback may go without a token, any other address needs one,
+/// and a token given must be valid.
+pub fn access(addr: SocketAddr, token: Option<&str>) -> Result<(), AccessRefused> {
+    if token.is_some_and(|t| !token_is_valid(t)) {
+        return Err(AccessRefused::BadToken);
+    }
+    if !addr.ip().is_loopback() && token.is_none() {
+        return Err(AccessRefused::NeedsToken);
+    }
+    Ok(())
 }
 
 /// Whether `t` can be a token: 8 to 128 letters, digits, `-` or `_` (it

@@ -57,14 +57,11 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 impl LiveConfig {
     /// `addr` with `token`, checked as the console checks its own.
     pub fn new(addr: SocketAddr, token: Option<String>) -> Result<LiveConfig, LiveError> {
-        if let Some(t) = &token
-            && !crate::console::token_is_valid(t)
-        {
-            return Err(LiveError::BadToken);
-        }
-        if !addr.ip().is_loopback() && token.is_none() {
-            return Err(LiveError::NeedsToken(addr));
-        }
+        use crate::console::AccessRefused;
+        crate::console::access(addr, token.as_deref()).map_err(|refused| match refused {
+            AccessRefused::BadToken => LiveError::BadToken,
+            AccessRefused::NeedsToken => LiveError::NeedsToken(addr),
+        })?;
         Ok(LiveConfig { addr, token })
     }
 }

@@ -85,6 +85,26 @@ pub fn channel_tables(ranges: &[(Marker, HsvRange)], bit: fn(Marker) -> u8) -> [
     tables
 }
 
+/// Each pixel of an HSV image through channel tables: the bits of every
+/// colour whose range admits it (the three channels' lookups ANDed).
+pub fn classes_of_hsv(hsv: &Mat, tables: &[[u8; 256]; 3]) -> Result<Mat, VisionError> {
+    let mut channels: Vector<Mat> = Vector::new();
+    core::split(hsv, &mut channels)?;
+    let mut out = Mat::default();
+    for (k, t) in tables.iter().enumerate() {
+        let mut looked = Mat::default();
+        core::lut(&channels.get(k)?, &Mat::from_slice(t)?, &mut looked)?;
+        out = if k == 0 {
+            looked
+        } else {
+            let mut both = Mat::default();
+            core::bitwise_and(&out, &looked, &mut both, &core::no_array())?;
+            both
+        };
+    }
+    Ok(out)
+}
+
 /// An array of zeros on the heap (too big for the stack).
 fn zeroed<const N: usize>() -> Box<[u8; N]> {
     match vec![0u8; N].into_boxed_slice().try_into() {
@@ -153,27 +173,10 @@ impl ColourTable {
         core::merge(&planes, &mut bgr)?;
         let mut hsv = Mat::default();
         imgproc::cvt_color(&bgr, &mut hsv, imgproc::COLOR_BGR2HSV, 0)?;
-        let mut channels: Vector<Mat> = Vector::new();
-        core::split(&hsv, &mut channels)?;
-        let classified = |tables: &[[u8; 256]; 3]| -> Result<Mat, VisionError> {
-            let mut out = Mat::default();
-            for (k, t) in tables.iter().enumerate() {
-                let mut looked = Mat::default();
-                core::lut(&channels.get(k)?, &Mat::from_slice(t)?, &mut looked)?;
-                out = if k == 0 {
-                    looked
-                } else {
-                    let mut both = Mat::default();
-                    core::bitwise_and(&out, &looked, &mut both, &core::no_array())?;
-                    both
-                };
-            }
-            Ok(out)
-        };
         let mut all = Mat::default();
         core::bitwise_or(
-            &classified(&strict)?,
-            &classified(&weak)?,
+            &classes_of_hsv(&hsv, &strict)?,
+            &classes_of_hsv(&hsv, &weak)?,
             &mut all,
             &core::no_array(),
         )?;

@@ -16,13 +16,13 @@
 //! lens taken out).
 
 use glam::DVec2;
-use opencv::core::{self, Mat, Vector};
+use opencv::core::{self, Mat};
 use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::VisionError;
 use super::blobs::Blobs;
-use super::classify::{ColourTable, Spans, channel_tables, ranges};
+use super::classify::{ColourTable, Spans, bit, channel_tables, classes_of_hsv, ranges};
 use super::lens::Lens;
 use super::render::Marker;
 use crate::world::pitch::HsvRange;
@@ -64,33 +64,12 @@ pub struct Pipeline {
     copy: Mat,
 }
 
-/// Channel tables as OpenCV `Mat`s, for `core::lut`.
-pub fn lookup_mats(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError> {
-    let tables = channel_tables(ranges, super::classify::bit);
-    let make = |t: &[u8; 256]| -> Result<Mat, VisionError> { Ok(Mat::from_slice(t)?.try_clone()?) };
-    Ok([make(&tables[0])?, make(&tables[1])?, make(&tables[2])?])
-}
-
 /// The pixels of a BGR frame inside one HSV range, as the pipeline
 /// thresholds them (255 inside, 0 outside): the preview of a calibration.
 pub fn colour_mask(frame: &Mat, range: HsvRange) -> Result<Mat, VisionError> {
-    let tables = lookup_mats(&[(Marker::Red, range)])?;
     let mut hsv = Mat::default();
     imgproc::cvt_color(frame, &mut hsv, imgproc::COLOR_BGR2HSV, 0)?;
-    let mut channels: Vector<Mat> = Vector::new();
-    core::split(&hsv, &mut channels)?;
-    let mut mask = Mat::default();
-    for (i, table) in tables.iter().enumerate() {
-        let mut looked = Mat::default();
-        core::lut(&channels.get(i)?, table, &mut looked)?;
-        if i == 0 {
-            mask = looked;
-        } else {
-            let mut both = Mat::default();
-            core::bitwise_and(&mask, &looked, &mut both, &core::no_array())?;
-            mask = both;
-        }
-    }
+    let mask = classes_of_hsv(&hsv, &channel_tables(&[(Marker::Red, range)], bit))?;
     let mut out = Mat::default();
     imgproc::threshold(&mask, &mut out, 0.0, 255.0, imgproc::THRESH_BINARY)?;
     Ok(out)
@@ -134,20 +113,19 @@ impl Pipeline {
     /// (the relaxed range for the corner colours) holding at least one
     /// pixel of the range itself, centres corrected for the lens.
     pub fn blobs(&mut self, frame: &Mat) -> Result<Vec<Blob>, VisionError> {
-        self.blobs_sized(frame, 0.0, f64::INFINITY)
+        let mut copy = std::mem::take(&mut self.copy);
+        let found = self.blobs_sized(bytes(frame, &mut copy)?, 0.0, f64::INFINITY);
+        self.copy = copy;
+        Ok(found)
     }
 
-    /// The blobs of an area from `lo` to `hi` pixels (only those are
-    /// corrected for the lens, the costly part).
-    fn blobs_sized(&mut self, frame: &Mat, lo: f64, hi: f64) -> Result<Vec<Blob>, VisionError> {
-        let mut copy = std::mem::take(&mut self.copy);
+    /// The blobs of a frame's bytes of an area from `lo` to `hi` pixels
+    /// (only those are corrected for the lens, the costly part).
+    fn blobs_sized(&mut self, frame: &[u8], lo: f64, hi: f64) -> Vec<Blob> {
         let width = self.pitch.spec.image.width as usize;
-        let found = self
-            .finder
-            .find(bytes(frame, &mut copy)?, width, &self.spans, &self.table);
-        self.copy = copy;
+        let found = self.finder.find(frame, width, &self.spans, &self.table);
         let lens = self.lens;
-        Ok(found
+        found
             .into_iter()
             .filter(|b| b.strong && (lo..=hi).contains(&f64::from(b.area)))
             .map(|b| Blob {
@@ -157,7 +135,7 @@ impl Pipeline {
                 area: f64::from(b.area),
                 radius: b.radius,
             })
-            .collect())
+            .collect()
     }
 
     /// Expected blob area in pixels for a marker of `diameter` mm, with the
@@ -213,14 +191,14 @@ impl Pipeline {
         let (c_lo, c_hi) = self.area_range(v.centre_dot);
         let (d_lo, d_hi) = self.area_range(v.corner_dot);
         let (b_lo, b_hi) = self.area_range(v.ball);
-        let blobs = self.blobs_sized(frame, c_lo.min(d_lo).min(b_lo), c_hi.max(d_hi).max(b_hi))?;
+        let mut copy = std::mem::take(&mut self.copy);
+        let bytes = bytes(frame, &mut copy)?;
+        let blobs = self.blobs_sized(bytes, c_lo.min(d_lo).min(b_lo), c_hi.max(d_hi).max(b_hi));
         let of = |colour: Marker| blobs.iter().filter(move |b| b.colour == colour).copied();
         let corners: Vec<Blob> = of(Marker::Green)
             .chain(of(Marker::Pink))
             .filter(|b| (d_lo..=d_hi).contains(&b.area))
             .collect();
-        let mut copy = std::mem::take(&mut self.copy);
-        let bytes = bytes(frame, &mut copy)?;
         let mut robots = Vec::new();
         let mut plates = Vec::new();
         for team in [TeamColor::Blue, TeamColor::Yellow] {

@@ -10,12 +10,22 @@ use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
 use opencv::imgproc;
 
 use super::VisionError;
+use super::classify::channel_tables;
 use super::classify::ranges;
 use super::classify::{COLOURS, bit};
 use super::lens::Lens;
-use super::pipeline::{Blob, lookup_mats};
+use super::pipeline::Blob;
 use super::render::Marker;
 use crate::world::Pitch;
+use crate::world::pitch::HsvRange;
+use opencv::prelude::*;
+
+/// Channel tables as OpenCV `Mat`s, for `core::lut`.
+fn lookup_mats(ranges: &[(Marker, HsvRange)]) -> Result<[Mat; 3], VisionError> {
+    let tables = channel_tables(ranges, bit);
+    let make = |t: &[u8; 256]| -> Result<Mat, VisionError> { Ok(Mat::from_slice(t)?.try_clone()?) };
+    Ok([make(&tables[0])?, make(&tables[1])?, make(&tables[2])?])
+}
 
 /// The previous pipeline's steps up to its blobs.
 pub struct Reference {

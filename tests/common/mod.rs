@@ -103,3 +103,31 @@ pub fn sim_config(
         )
     }
 }
+
+/// `crab --plan game --sim` with `args` exits 2 before the match, saying
+/// `says` on stderr.
+pub fn refused_before_a_sim_match<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
+    args: &[S],
+    says: &str,
+) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_crab"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "--plan",
+            "game",
+            "--sim",
+            "--no-console",
+            "--minutes",
+            "0.01",
+        ])
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(says), "{args:?}: {err}");
+    assert!(
+        !String::from_utf8_lossy(&o.stdout).contains("simulated match"),
+        "{args:?}: refused before the match"
+    );
+}
