@@ -10,8 +10,8 @@
 
 use std::time::Duration;
 
-use bevy_app::{App, Plugin, PostUpdate, PreUpdate, Update};
-use bevy_ecs::schedule::{IntoScheduleConfigs, SystemSet};
+use bevy_app::{App, First, MainScheduleOrder, Plugin, PostUpdate, PreUpdate, Update};
+use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel, SystemSet};
 use bevy_time::{TimePlugin, TimeUpdateStrategy};
 
 /// The stages of one control tick.
@@ -39,6 +39,20 @@ pub struct StagesPlugin;
 
 impl Plugin for StagesPlugin {
     fn build(&self, app: &mut App) {
+        // A tick runs only the schedules the stages use (and `First`, where
+        // time and messages move on). bevy's fixed-step loop, scene spawning
+        // and `Last` are empty here, yet running them cost more than half
+        // of an idle update (7.6 against 3.1 us).
+        let kept = [
+            First.intern(),
+            PreUpdate.intern(),
+            Update.intern(),
+            PostUpdate.intern(),
+        ];
+        app.world_mut()
+            .resource_mut::<MainScheduleOrder>()
+            .labels
+            .retain(|label| kept.contains(label));
         app.configure_sets(PreUpdate, ControlSystems::Ingest)
             .configure_sets(
                 Update,
@@ -97,6 +111,27 @@ mod tests {
         assert_eq!(
             app.world().resource::<Order>().0,
             ["ingest", "smooth", "assess", "decide", "act", "transmit"]
+        );
+    }
+
+    #[test]
+    fn a_tick_runs_only_the_schedules_the_stages_use() {
+        let mut app = headless_app(Duration::from_millis(10));
+        app.init_resource::<Order>();
+        app.add_systems(First, mark("first"))
+            .add_systems(bevy_app::FixedUpdate, mark("fixed"))
+            .add_systems(bevy_app::Last, mark("last"))
+            .add_systems(Update, mark("update"));
+        // 100 ms: a fixed step (64 Hz) would be due several times over.
+        for _ in 0..10 {
+            app.update();
+        }
+        let order = &app.world().resource::<Order>().0;
+        assert_eq!(order.iter().filter(|&&m| m == "first").count(), 10);
+        assert_eq!(order.iter().filter(|&&m| m == "update").count(), 10);
+        assert!(
+            !order.contains(&"fixed") && !order.contains(&"last"),
+            "{order:?}"
         );
     }
 
