@@ -11,6 +11,7 @@
 use std::time::Duration;
 
 use bevy_app::{App, First, MainScheduleOrder, Plugin, PostUpdate, PreUpdate, Update};
+use bevy_ecs::message::{MessageRegistry, ShouldUpdateMessages};
 use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel, SystemSet};
 use bevy_time::{TimePlugin, TimeUpdateStrategy};
 
@@ -49,10 +50,17 @@ impl Plugin for StagesPlugin {
             Update.intern(),
             PostUpdate.intern(),
         ];
-        app.world_mut()
+        let world = app.world_mut();
+        world
             .resource_mut::<MainScheduleOrder>()
             .labels
             .retain(|label| kept.contains(label));
+        // With a fixed-step loop, bevy clears old messages only after a fixed
+        // step has run; without one, it must clear them every tick, or every
+        // message ever written stays in memory.
+        if let Some(mut registry) = world.get_resource_mut::<MessageRegistry>() {
+            registry.should_update = ShouldUpdateMessages::Always;
+        }
         app.configure_sets(PreUpdate, ControlSystems::Ingest)
             .configure_sets(
                 Update,
@@ -133,6 +141,30 @@ mod tests {
             !order.contains(&"fixed") && !order.contains(&"last"),
             "{order:?}"
         );
+    }
+
+    #[derive(Message)]
+    struct Ping;
+
+    #[test]
+    fn old_messages_are_cleared_without_a_fixed_step() {
+        let mut app = headless_app(Duration::from_millis(10));
+        app.add_message::<Ping>().add_systems(
+            Update,
+            |mut pings: MessageWriter<Ping>, mut n: Local<u32>| {
+                *n += 1;
+                if *n == 1 {
+                    pings.write(Ping);
+                }
+            },
+        );
+        app.update();
+        assert_eq!(app.world().resource::<Messages<Ping>>().len(), 1);
+        // A message lives for two updates, then it is gone.
+        for _ in 0..3 {
+            app.update();
+        }
+        assert_eq!(app.world().resource::<Messages<Ping>>().len(), 0);
     }
 
     #[test]
