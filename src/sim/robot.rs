@@ -30,14 +30,15 @@ pub fn hardware(params: &SimParams, seed: u64) -> KinematicBody {
         strength: std::array::from_fn(|_| 1.0 + a * (2.0 * rng.f64() - 1.0)),
         noise: params.motor_noise,
     };
-    KinematicBody::seeded(body, Pose::default(), rng.u64(..))
+    // The physics moves the robot: the body only counts its encoders.
+    KinematicBody::seeded(body, Pose::default(), rng.u64(..)).wheels_only()
 }
 
 /// One simulated robot.
 pub struct SimRobot {
     /// Its firmware.
     pub firmware: Firmware,
-    /// Its hardware (its pose is not used: the physics has the body).
+    /// Its hardware (its pose stays put: the physics has the body).
     pub hal: KinematicBody,
     /// Its body in the physics.
     pub body: usize,

@@ -67,6 +67,7 @@ pub struct KinematicBody {
     grabber: i16,
     kicker: bool,
     rng: fastrand::Rng,
+    moves: bool,
 }
 
 impl KinematicBody {
@@ -86,6 +87,7 @@ impl KinematicBody {
             grabber: 0,
             kicker: false,
             rng: fastrand::Rng::with_seed(seed),
+            moves: true,
         }
     }
 
@@ -108,6 +110,15 @@ impl KinematicBody {
         for (count, v) in self.counts.iter_mut().zip(speed) {
             *count += v * dt;
         }
+        if self.moves {
+            self.move_pose(&speed, dt);
+        }
+        self.clock_us += dt_us;
+        speed
+    }
+
+    /// Integrate the pose over `dt` seconds at the wheel speeds `speed`.
+    fn move_pose(&mut self, speed: &[f64; 4], dt: f64) {
         let pair = |front: bool| {
             Wheel::ALL
                 .iter()
@@ -126,8 +137,15 @@ impl KinematicBody {
         self.pose.x += sideways * dt * libm::sin(mid);
         self.pose.y -= sideways * dt * libm::cos(mid);
         self.pose.heading = crate::geometry::wrap_angle(self.pose.heading + omega * dt);
-        self.clock_us += dt_us;
-        speed
+    }
+
+    /// The same body with its pose left where it is: `advance` then only
+    /// counts the encoders and returns the wheel speeds, for a host that
+    /// moves the robot itself (the simulator's rigid body). It saves the
+    /// pose's trigonometry on every step.
+    pub fn wheels_only(mut self) -> KinematicBody {
+        self.moves = false;
+        self
     }
 
     /// The body's clock in microseconds.
@@ -197,6 +215,25 @@ mod tests {
         assert!((body.pose.y + 336.0).abs() < 1e-6, "{:?}", body.pose);
         assert!(body.pose.x.abs() < 1e-9);
         assert_eq!(body.now_ms(), 1000);
+    }
+
+    #[test]
+    fn a_wheels_only_body_counts_the_same_and_stays_put() {
+        let params = BodyParams {
+            noise: 0.05,
+            ..BodyParams::default()
+        };
+        let mut moving = KinematicBody::seeded(params, Pose::default(), 7);
+        let mut still = KinematicBody::seeded(params, Pose::default(), 7).wheels_only();
+        for b in [&mut moving, &mut still] {
+            b.set_wheels([255, 200, -100, 50]);
+        }
+        for _ in 0..500 {
+            assert_eq!(moving.advance(1000), still.advance(1000));
+        }
+        assert_eq!(moving.encoders(), still.encoders());
+        assert_ne!(moving.pose, Pose::default());
+        assert_eq!(still.pose, Pose::default());
     }
 
     #[test]
