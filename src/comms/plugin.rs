@@ -72,9 +72,14 @@ pub fn ingest_radios(time: Res<Time>, mut radios: ResMut<Radios>, mut stats: Res
             log_event(*robot, &event);
         }
         // Copy the statistics (their sample windows are large) only when
-        // they changed, not on every tick.
+        // they moved on, not on every tick; comparing the windows every tick
+        // was 2% of a simulated match.
         let now_stats = radio.link().stats();
-        if stats.0.get(robot) != Some(now_stats) {
+        if stats
+            .0
+            .get(robot)
+            .is_none_or(|s| now_stats.moved_on_from(s))
+        {
             stats.0.insert(*robot, now_stats.clone());
         }
     }

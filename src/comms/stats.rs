@@ -84,6 +84,50 @@ pub struct LinkStats {
     pub last_error: Option<String>,
 }
 
+impl LinkStats {
+    /// Whether these statistics have moved on since `earlier`, a copy taken
+    /// from the same link. A sample window changes only when a sample is
+    /// added, so its count stands for it: the windows themselves (up to
+    /// [`SAMPLES`] each) are not compared, which is what makes this cheap
+    /// enough for every tick.
+    pub fn moved_on_from(&self, earlier: &LinkStats) -> bool {
+        let LinkStats {
+            sent,
+            resent,
+            acknowledged,
+            superseded,
+            expired,
+            stray_acks,
+            corrupted,
+            repeats_marked,
+            disconnects,
+            refused,
+            rtt,
+            delivery,
+            last_debug,
+            last_error,
+        } = self;
+        [
+            (*sent, earlier.sent),
+            (*resent, earlier.resent),
+            (*acknowledged, earlier.acknowledged),
+            (*superseded, earlier.superseded),
+            (*expired, earlier.expired),
+            (*stray_acks, earlier.stray_acks),
+            (*corrupted, earlier.corrupted),
+            (*repeats_marked, earlier.repeats_marked),
+            (*disconnects, earlier.disconnects),
+            (*refused, earlier.refused),
+            (rtt.count, earlier.rtt.count),
+            (delivery.count, earlier.delivery.count),
+        ]
+        .iter()
+        .any(|(now, then)| now != then)
+            || *last_debug != earlier.last_debug
+            || *last_error != earlier.last_error
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,6 +148,22 @@ mod tests {
         assert_eq!(s.p99(), Some(ms(99)));
         assert_eq!(s.quantile(1.0), Some(ms(100)));
         assert_eq!(s.quantile(0.0), Some(ms(1)));
+    }
+
+    #[test]
+    fn statistics_move_on_with_any_count_sample_or_message() {
+        let mut now = LinkStats::default();
+        now.rtt.add(ms(5));
+        let earlier = now.clone();
+        assert!(!now.moved_on_from(&earlier));
+        now.rtt.add(ms(5));
+        assert!(now.moved_on_from(&earlier));
+        let earlier = now.clone();
+        now.stray_acks += 1;
+        assert!(now.moved_on_from(&earlier));
+        let earlier = now.clone();
+        now.last_debug = Some("hello".into());
+        assert!(now.moved_on_from(&earlier));
     }
 
     #[test]
