@@ -3,8 +3,15 @@
 //! Markers are drawn in undistorted image space (through the pitch's
 //! homography), then the lens distortion is applied, blurred, noised and
 //! composited onto the background: a real empty-pitch frame, or a
-//! procedural pitch with carpet texture, lines and walls. Tests use it now;
-//! the simulator's camera will too.
+//! procedural pitch with carpet texture, lines and walls. The tests and the
+//! simulator's `frames` camera use it.
+//!
+//! Only a box round each marker is composited; the rest of the frame is the
+//! background blurred once. The sensor noise is a window of one noise field
+//! drawn at the start, placed by each frame's seed. Done over the whole
+//! frame, with fresh noise, a frame took 10-30 ms, mostly page faults of its
+//! float images and drawing the noise; the boxes are within one grey level
+//! of the whole-frame composite.
 
 use glam::DVec2;
 use opencv::core::{self, Mat, Point, Scalar, Size, Vector};
@@ -92,8 +99,10 @@ pub struct Renderer {
     lens: Lens,
     background: Mat,
     maps: (Mat, Mat),
-    /// Standard deviation of the pixel noise.
-    pub noise: f64,
+    /// The background through the optics' blur.
+    soft_background: Mat,
+    /// Sensor noise about 128, a little larger than a frame.
+    noise_field: Option<Mat>,
 }
 
 impl Renderer {
@@ -112,13 +121,37 @@ impl Renderer {
                 out
             }
         };
+        let mut soft_background = Mat::default();
+        imgproc::gaussian_blur(
+            &background,
+            &mut soft_background,
+            Size::new(3, 3),
+            BLUR_SIGMA,
+            BLUR_SIGMA,
+            core::BORDER_DEFAULT,
+        )?;
+        let frame = background.size()?;
+        let mut field = Mat::new_size_with_default(
+            Size::new(frame.width + NOISE_SLACK, frame.height + NOISE_SLACK),
+            core::CV_8UC3,
+            Scalar::all(0.0),
+        )?;
+        core::set_rng_seed(0x5eed)?;
+        core::randn(&mut field, &Scalar::all(128.0), &Scalar::all(NOISE_SD))?;
         Ok(Renderer {
             pitch: pitch.clone(),
             lens,
             background,
             maps,
-            noise: 2.0,
+            soft_background,
+            noise_field: Some(field),
         })
+    }
+
+    /// The same renderer without sensor noise.
+    pub fn noiseless(mut self) -> Renderer {
+        self.noise_field = None;
+        self
     }
 
     /// Where a pitch point appears in the frame (distorted pixels).
@@ -162,6 +195,35 @@ impl Renderer {
     /// Draw a frame with `noise_seed` for its pixel noise.
     pub fn render(&self, drawing: &Drawing, noise_seed: u64) -> Result<Mat, VisionError> {
         let size = self.background.size()?;
+        let (layer, mask) = self.draw(drawing, size)?;
+        let out = self.composite(&layer, &mask, &self.boxes(drawing, size))?;
+        // The sensor's noise: a window of the noise field, placed by the seed.
+        let Some(field) = &self.noise_field else {
+            return Ok(out);
+        };
+        let mut rng = fastrand::Rng::with_seed(noise_seed);
+        let window = core::Rect::new(
+            rng.i32(0..=NOISE_SLACK),
+            rng.i32(0..=NOISE_SLACK),
+            size.width,
+            size.height,
+        );
+        let mut noisy = Mat::default();
+        core::add_weighted(
+            &out,
+            1.0,
+            &Mat::roi(field, window)?,
+            1.0,
+            -128.0,
+            &mut noisy,
+            -1,
+        )?;
+        Ok(noisy)
+    }
+
+    /// The markers in undistorted image space: their colours, and a mask of
+    /// their coverage.
+    fn draw(&self, drawing: &Drawing, size: Size) -> Result<(Mat, Mat), VisionError> {
         let mut layer = Mat::new_size_with_default(size, core::CV_8UC3, Scalar::all(0.0))?;
         let mut mask = Mat::new_size_with_default(size, core::CV_8UC1, Scalar::all(0.0))?;
         let v = self.pitch.spec.vision;
@@ -218,18 +280,101 @@ impl Renderer {
         if let Some((at, scale)) = drawing.ball {
             self.disc(&mut layer, &mut mask, at, v.ball * scale, bgr(Marker::Red))?;
         }
+        Ok((layer, mask))
+    }
+
+    /// The drawn markers through the lens onto the background, and the
+    /// optics' blur, within `boxes`.
+    fn composite(&self, layer: &Mat, mask: &Mat, boxes: &[core::Rect]) -> Result<Mat, VisionError> {
+        let size = self.background.size()?;
+        // Only the boxes round the markers differ from the background: the
+        // lens, the blend and the blur run on those alone, as over the whole
+        // frame (a filter on a view reads the pixels round it; OpenCV's blur
+        // of a view may round one grey level differently), and the rest is
+        // the background blurred once, in `new`.
+        let mut blended = self.background.try_clone()?;
+        for &r in boxes {
+            let part = self.blend(layer, mask, r)?;
+            part.copy_to(&mut Mat::roi_mut(&mut blended, r)?)?;
+        }
+        let mut out = self.soft_background.try_clone()?;
+        for &r in boxes {
+            let grown = grow(r, 1, size);
+            let mut part = Mat::default();
+            imgproc::gaussian_blur(
+                &Mat::roi(&blended, grown)?,
+                &mut part,
+                Size::new(3, 3),
+                BLUR_SIGMA,
+                BLUR_SIGMA,
+                core::BORDER_DEFAULT,
+            )?;
+            part.copy_to(&mut Mat::roi_mut(&mut out, grown)?)?;
+        }
+        Ok(out)
+    }
+
+    /// The markers of `drawing` in the frame: a box round each robot's plate
+    /// and round the ball, in distorted pixels, with room for antialiasing,
+    /// the lens's interpolation and the blur.
+    fn boxes(&self, drawing: &Drawing, size: Size) -> Vec<core::Rect> {
+        let v = self.pitch.spec.vision;
+        let mut shapes: Vec<(DVec2, f64)> = drawing
+            .robots
+            .iter()
+            .map(|r| {
+                // The plate's half-diagonal, or the farthest dot's edge.
+                let plate = v.plate * r.scale / 2.0 * std::f64::consts::SQRT_2;
+                let dots =
+                    (v.corner_offset * std::f64::consts::SQRT_2 + v.corner_dot / 2.0) * r.scale;
+                (r.at, plate.max(dots))
+            })
+            .collect();
+        if let Some((at, scale)) = drawing.ball {
+            shapes.push((at, v.ball * scale / 2.0));
+        }
+        shapes
+            .into_iter()
+            .filter_map(|(at, radius)| {
+                let corners = [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
+                    .map(|(a, b)| self.pixel(at + DVec2::new(a, b) * radius));
+                let (lo, hi) = corners.iter().fold(
+                    (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+                );
+                if !(lo.is_finite() && hi.is_finite()) {
+                    return None;
+                }
+                let clamp = |x: f64, max: i32| (x as i32).clamp(0, max);
+                let (x0, y0) = (
+                    clamp(lo.x.floor() - BOX_MARGIN, size.width),
+                    clamp(lo.y.floor() - BOX_MARGIN, size.height),
+                );
+                let (x1, y1) = (
+                    clamp(hi.x.ceil() + BOX_MARGIN, size.width),
+                    clamp(hi.y.ceil() + BOX_MARGIN, size.height),
+                );
+                (x1 > x0 && y1 > y0).then(|| core::Rect::new(x0, y0, x1 - x0, y1 - y0))
+            })
+            .collect()
+    }
+
+    /// The markers over the background inside `r`: the layer and its mask
+    /// through the lens, blended by the mask's coverage so that antialiased
+    /// edges stay soft.
+    fn blend(&self, layer: &Mat, mask: &Mat, r: core::Rect) -> Result<Mat, VisionError> {
+        let (mx, my) = (Mat::roi(&self.maps.0, r)?, Mat::roi(&self.maps.1, r)?);
+        let maps = (mx.try_clone()?, my.try_clone()?);
         let (mut dl, mut dm) = (Mat::default(), Mat::default());
-        super::lens::remap(&layer, &mut dl, &self.maps, false)?;
-        super::lens::remap(&mask, &mut dm, &self.maps, false)?;
-        // Blend by the mask's coverage, so antialiased edges stay soft.
-        let mut out = self.background.try_clone()?;
+        super::lens::remap(layer, &mut dl, &maps, false)?;
+        super::lens::remap(mask, &mut dm, &maps, false)?;
         let mut alpha = Mat::default();
         dm.convert_to(&mut alpha, core::CV_32F, 1.0 / 255.0, 0.0)?;
         let mut alpha3 = Mat::default();
         imgproc::cvt_color(&alpha, &mut alpha3, imgproc::COLOR_GRAY2BGR, 0)?;
         let (mut fg, mut bg) = (Mat::default(), Mat::default());
         dl.convert_to(&mut fg, core::CV_32FC3, 1.0, 0.0)?;
-        out.convert_to(&mut bg, core::CV_32FC3, 1.0, 0.0)?;
+        Mat::roi(&self.background, r)?.convert_to(&mut bg, core::CV_32FC3, 1.0, 0.0)?;
         let mut inv = Mat::default();
         core::subtract(&Scalar::all(1.0), &alpha3, &mut inv, &core::no_array(), -1)?;
         let (mut a, mut b, mut sum) = (Mat::default(), Mat::default(), Mat::default());
@@ -238,27 +383,32 @@ impl Renderer {
         core::add(&a, &b, &mut sum, &core::no_array(), -1)?;
         let mut blended = Mat::default();
         sum.convert_to(&mut blended, core::CV_8UC3, 1.0, 0.0)?;
-        // The optics blur a little; the sensor adds noise.
-        let mut soft = Mat::default();
-        imgproc::gaussian_blur(
-            &blended,
-            &mut soft,
-            Size::new(3, 3),
-            0.45,
-            0.45,
-            core::BORDER_DEFAULT,
-        )?;
-        if self.noise <= 0.0 {
-            return Ok(soft);
-        }
-        core::set_rng_seed(noise_seed as i32)?;
-        let mut noise = Mat::new_size_with_default(size, core::CV_8UC3, Scalar::all(0.0))?;
-        core::randn(&mut noise, &Scalar::all(128.0), &Scalar::all(self.noise))?;
-        let mut noisy = Mat::default();
-        core::add_weighted(&soft, 1.0, &noise, 1.0, -128.0, &mut noisy, -1)?;
-        out = noisy;
-        Ok(out)
+        Ok(blended)
     }
+}
+
+/// Pixels round a marker's box beyond its outline: 1 for antialiasing, 1
+/// for the lens's interpolation, 2 to spare for the box of a curved edge.
+const BOX_MARGIN: f64 = 4.0;
+
+/// The optics' blur, a 3x3 Gaussian of this sigma.
+const BLUR_SIGMA: f64 = 0.45;
+
+/// The noise field is this many pixels wider and taller than a frame, so
+/// that each frame's window of it sits at one of 33 x 33 places.
+const NOISE_SLACK: i32 = 32;
+
+/// The sensor noise's standard deviation, in grey levels.
+const NOISE_SD: f64 = 2.0;
+
+/// `r` grown by `n` pixels each way, inside a frame of `size`.
+fn grow(r: core::Rect, n: i32, size: Size) -> core::Rect {
+    let (x0, y0) = ((r.x - n).max(0), (r.y - n).max(0));
+    let (x1, y1) = (
+        (r.x + r.width + n).min(size.width),
+        (r.y + r.height + n).min(size.height),
+    );
+    core::Rect::new(x0, y0, x1 - x0, y1 - y0)
 }
 
 /// A procedural pitch in undistorted image space: a speckled carpet, white
@@ -334,4 +484,135 @@ fn procedural(pitch: &Pitch, size: Size) -> Result<Mat, VisionError> {
         )?;
     }
     Ok(textured)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The compositing as it was done over the whole frame: the lens on the
+    /// whole layer and mask, the blend and the blur everywhere.
+    fn whole_frame(r: &Renderer, layer: &Mat, mask: &Mat) -> Mat {
+        let (mut dl, mut dm) = (Mat::default(), Mat::default());
+        super::super::lens::remap(layer, &mut dl, &r.maps, false).unwrap();
+        super::super::lens::remap(mask, &mut dm, &r.maps, false).unwrap();
+        let mut alpha = Mat::default();
+        dm.convert_to(&mut alpha, core::CV_32F, 1.0 / 255.0, 0.0)
+            .unwrap();
+        let mut alpha3 = Mat::default();
+        imgproc::cvt_color(&alpha, &mut alpha3, imgproc::COLOR_GRAY2BGR, 0).unwrap();
+        let (mut fg, mut bg) = (Mat::default(), Mat::default());
+        dl.convert_to(&mut fg, core::CV_32FC3, 1.0, 0.0).unwrap();
+        r.background
+            .convert_to(&mut bg, core::CV_32FC3, 1.0, 0.0)
+            .unwrap();
+        let mut inv = Mat::default();
+        core::subtract(&Scalar::all(1.0), &alpha3, &mut inv, &core::no_array(), -1).unwrap();
+        let (mut a, mut b, mut sum) = (Mat::default(), Mat::default(), Mat::default());
+        core::multiply(&fg, &alpha3, &mut a, 1.0, -1).unwrap();
+        core::multiply(&bg, &inv, &mut b, 1.0, -1).unwrap();
+        core::add(&a, &b, &mut sum, &core::no_array(), -1).unwrap();
+        let mut blended = Mat::default();
+        sum.convert_to(&mut blended, core::CV_8UC3, 1.0, 0.0)
+            .unwrap();
+        let mut soft = Mat::default();
+        imgproc::gaussian_blur(
+            &blended,
+            &mut soft,
+            Size::new(3, 3),
+            BLUR_SIGMA,
+            BLUR_SIGMA,
+            core::BORDER_DEFAULT,
+        )
+        .unwrap();
+        soft
+    }
+
+    #[test]
+    fn boxes_give_the_whole_frame_composite_within_a_grey_level() {
+        let mut rng = fastrand::Rng::with_seed(3);
+        for pitch in [Pitch::built_in(0).unwrap(), Pitch::built_in(1).unwrap()] {
+            let r = Renderer::new(&pitch, None).unwrap();
+            let size = r.background.size().unwrap();
+            let (l, w) = (pitch.spec.length / 2.0, pitch.spec.width / 2.0);
+            // Random poses, some past the pitch's edge and overlapping.
+            let mut at =
+                || DVec2::new(rng.f64() * 2.4 * l - 1.2 * l, rng.f64() * 2.4 * w - 1.2 * w);
+            for k in 0..12 {
+                let robots = (0..4)
+                    .map(|i| DrawnRobot {
+                        team: if i < 2 {
+                            TeamColor::Blue
+                        } else {
+                            TeamColor::Yellow
+                        },
+                        plate: if i % 2 == 0 {
+                            PlateColor::Green
+                        } else {
+                            PlateColor::Pink
+                        },
+                        at: at(),
+                        heading: k as f64 * 0.7 + i as f64,
+                        scale: 0.7 + 0.05 * (k + i) as f64,
+                    })
+                    .collect();
+                let drawing = Drawing {
+                    ball: Some((at(), 1.3)),
+                    robots,
+                };
+                let (layer, mask) = r.draw(&drawing, size).unwrap();
+                let boxed = r
+                    .composite(&layer, &mask, &r.boxes(&drawing, size))
+                    .unwrap();
+                let whole = whole_frame(&r, &layer, &mask);
+                let differ =
+                    core::norm2(&boxed, &whole, core::NORM_INF, &core::no_array()).unwrap();
+                // OpenCV's blur of a view can round one grey level off its
+                // blur of the whole frame; nothing more may differ.
+                assert!(
+                    differ <= 1.0,
+                    "pitch {} drawing {k}: {drawing:?}",
+                    pitch.spec.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_noise_moves_with_the_seed_and_keeps_its_spread() {
+        let pitch = Pitch::built_in(0).unwrap();
+        let r = Renderer::new(&pitch, None).unwrap();
+        let quiet = Renderer::new(&pitch, None).unwrap().noiseless();
+        let drawing = Drawing::default();
+        let clean = quiet.render(&drawing, 1).unwrap();
+        let (a, b) = (
+            r.render(&drawing, 1).unwrap(),
+            r.render(&drawing, 2).unwrap(),
+        );
+        assert_eq!(
+            core::norm2(
+                &a,
+                &r.render(&drawing, 1).unwrap(),
+                core::NORM_INF,
+                &core::no_array()
+            )
+            .unwrap(),
+            0.0
+        );
+        assert!(core::norm2(&a, &b, core::NORM_INF, &core::no_array()).unwrap() > 0.0);
+        let mut diff = Mat::default();
+        let (mut fa, mut fc) = (Mat::default(), Mat::default());
+        a.convert_to(&mut fa, core::CV_32FC3, 1.0, 0.0).unwrap();
+        clean.convert_to(&mut fc, core::CV_32FC3, 1.0, 0.0).unwrap();
+        core::subtract(&fa, &fc, &mut diff, &core::no_array(), -1).unwrap();
+        let (mut mean, mut sd) = (Mat::default(), Mat::default());
+        core::mean_std_dev(&diff, &mut mean, &mut sd, &core::no_array()).unwrap();
+        for c in 0..3 {
+            let (m, s) = (*mean.at::<f64>(c).unwrap(), *sd.at::<f64>(c).unwrap());
+            assert!(
+                m.abs() < 0.2 && (s - NOISE_SD).abs() < 0.3,
+                "channel {c}: mean {m}, sd {s}"
+            );
+        }
+    }
 }
