@@ -101,8 +101,10 @@ pub struct Renderer {
     maps: (Mat, Mat),
     /// The background through the optics' blur.
     soft_background: Mat,
-    /// Sensor noise about 128, a little larger than a frame.
-    noise_field: Option<Mat>,
+    /// Sensor noise, a little larger than a frame: its positive part and
+    /// its negative part, each as 8-bit levels (a pixel has one or the
+    /// other), so that adding it is two saturating 8-bit operations.
+    noise_field: Option<(Mat, Mat)>,
 }
 
 impl Renderer {
@@ -138,13 +140,22 @@ impl Renderer {
         )?;
         core::set_rng_seed(0x5eed)?;
         core::randn(&mut field, &Scalar::all(128.0), &Scalar::all(NOISE_SD))?;
+        let (mut up, mut down) = (Mat::default(), Mat::default());
+        core::subtract(&field, &Scalar::all(128.0), &mut up, &core::no_array(), -1)?;
+        core::subtract(
+            &Scalar::all(128.0),
+            &field,
+            &mut down,
+            &core::no_array(),
+            -1,
+        )?;
         Ok(Renderer {
             pitch: pitch.clone(),
             lens,
             background,
             maps,
             soft_background,
-            noise_field: Some(field),
+            noise_field: Some((up, down)),
         })
     }
 
@@ -196,29 +207,10 @@ impl Renderer {
     pub fn render(&self, drawing: &Drawing, noise_seed: u64) -> Result<Mat, VisionError> {
         let size = self.background.size()?;
         let (layer, mask) = self.draw(drawing, size)?;
-        let out = self.composite(&layer, &mask, &self.boxes(drawing, size))?;
         // The sensor's noise: a window of the noise field, placed by the seed.
-        let Some(field) = &self.noise_field else {
-            return Ok(out);
-        };
         let mut rng = fastrand::Rng::with_seed(noise_seed);
-        let window = core::Rect::new(
-            rng.i32(0..=NOISE_SLACK),
-            rng.i32(0..=NOISE_SLACK),
-            size.width,
-            size.height,
-        );
-        let mut noisy = Mat::default();
-        core::add_weighted(
-            &out,
-            1.0,
-            &Mat::roi(field, window)?,
-            1.0,
-            -128.0,
-            &mut noisy,
-            -1,
-        )?;
-        Ok(noisy)
+        let window = core::Point::new(rng.i32(0..=NOISE_SLACK), rng.i32(0..=NOISE_SLACK));
+        self.composite(&layer, &mask, &self.boxes(drawing, size), Some(window))
     }
 
     /// The markers in undistorted image space: their colours, and a mask of
@@ -283,33 +275,50 @@ impl Renderer {
         Ok((layer, mask))
     }
 
-    /// The drawn markers through the lens onto the background, and the
-    /// optics' blur, within `boxes`.
-    fn composite(&self, layer: &Mat, mask: &Mat, boxes: &[core::Rect]) -> Result<Mat, VisionError> {
+    /// The drawn markers through the lens onto the background, the optics'
+    /// blur and, with a `noise` window of the noise field, the sensor noise.
+    ///
+    /// Only the boxes round the markers differ from the background: each
+    /// (boxes that come within 4 px of each other merged first) is
+    /// composited and blurred in a patch of the background 2 px larger, and
+    /// its middle, 1 px larger than the box, goes into the frame; the rest
+    /// is the background as blurred once in `new`. OpenCV's blur of a patch
+    /// may round one grey level off its blur of the whole frame.
+    fn composite(
+        &self,
+        layer: &Mat,
+        mask: &Mat,
+        boxes: &[core::Rect],
+        noise: Option<core::Point>,
+    ) -> Result<Mat, VisionError> {
         let size = self.background.size()?;
-        // Only the boxes round the markers differ from the background: the
-        // lens, the blend and the blur run on those alone, as over the whole
-        // frame (a filter on a view reads the pixels round it; OpenCV's blur
-        // of a view may round one grey level differently), and the rest is
-        // the background blurred once, in `new`.
-        let mut blended = self.background.try_clone()?;
-        for &r in boxes {
-            let part = self.blend(layer, mask, r)?;
-            part.copy_to(&mut Mat::roi_mut(&mut blended, r)?)?;
-        }
-        let mut out = self.soft_background.try_clone()?;
-        for &r in boxes {
-            let grown = grow(r, 1, size);
-            let mut part = Mat::default();
+        let mut out = match (noise, &self.noise_field) {
+            (Some(at), Some(field)) => noisy(&self.soft_background, field, at)?,
+            _ => self.soft_background.try_clone()?,
+        };
+        for r in merged(boxes, size) {
+            let (patch_at, middle) = (grow(r, 2, size), grow(r, 1, size));
+            let within = |a: core::Rect| {
+                core::Rect::new(a.x - patch_at.x, a.y - patch_at.y, a.width, a.height)
+            };
+            let mut patch = Mat::roi(&self.background, patch_at)?.try_clone()?;
+            self.blend(layer, mask, r)?
+                .copy_to(&mut Mat::roi_mut(&mut patch, within(r))?)?;
+            let mut soft = Mat::default();
             imgproc::gaussian_blur(
-                &Mat::roi(&blended, grown)?,
-                &mut part,
+                &patch,
+                &mut soft,
                 Size::new(3, 3),
                 BLUR_SIGMA,
                 BLUR_SIGMA,
                 core::BORDER_DEFAULT,
             )?;
-            part.copy_to(&mut Mat::roi_mut(&mut out, grown)?)?;
+            let soft = Mat::roi(&soft, within(middle))?.try_clone()?;
+            let soft = match (noise, &self.noise_field) {
+                (Some(at), Some(field)) => noisy(&soft, field, at + middle.tl())?,
+                _ => soft,
+            };
+            soft.copy_to(&mut Mat::roi_mut(&mut out, middle)?)?;
         }
         Ok(out)
     }
@@ -400,6 +409,48 @@ const NOISE_SLACK: i32 = 32;
 
 /// The sensor noise's standard deviation, in grey levels.
 const NOISE_SD: f64 = 2.0;
+
+/// `image` plus the noise field's window at `at` (the same as adding the
+/// signed noise and saturating once: where a pixel's noise is up, its down
+/// part is 0, and the other way round).
+fn noisy(image: &Mat, (up, down): &(Mat, Mat), at: core::Point) -> Result<Mat, VisionError> {
+    let size = image.size()?;
+    let window = core::Rect::new(at.x, at.y, size.width, size.height);
+    let (mut raised, mut out) = (Mat::default(), Mat::default());
+    core::add(
+        image,
+        &Mat::roi(up, window)?,
+        &mut raised,
+        &core::no_array(),
+        -1,
+    )?;
+    core::subtract(
+        &raised,
+        &Mat::roi(down, window)?,
+        &mut out,
+        &core::no_array(),
+        -1,
+    )?;
+    Ok(out)
+}
+
+/// `boxes` with any two that come within 4 px of each other merged, so that
+/// no box's patch holds another's markers.
+fn merged(boxes: &[core::Rect], size: Size) -> Vec<core::Rect> {
+    let mut out: Vec<core::Rect> = Vec::new();
+    for &b in boxes {
+        let mut b = b;
+        // Merging may reach boxes already kept: go round until none does.
+        while let Some(k) = out
+            .iter()
+            .position(|&o| (grow(o, 2, size) & grow(b, 2, size)).area() > 0)
+        {
+            b |= out.swap_remove(k);
+        }
+        out.push(b);
+    }
+    out
+}
 
 /// `r` grown by `n` pixels each way, inside a frame of `size`.
 fn grow(r: core::Rect, n: i32, size: Size) -> core::Rect {
@@ -556,13 +607,19 @@ mod tests {
                         scale: 0.7 + 0.05 * (k + i) as f64,
                     })
                     .collect();
-                let drawing = Drawing {
+                let mut drawing = Drawing {
                     ball: Some((at(), 1.3)),
                     robots,
                 };
+                if k % 3 == 0 {
+                    // Touching: a robot beside another, the ball against it.
+                    let (a, b) = (drawing.robots[0].at, DVec2::new(110.0, 40.0));
+                    drawing.robots[1].at = a + b;
+                    drawing.ball = Some((a - b * 0.6, 1.0));
+                }
                 let (layer, mask) = r.draw(&drawing, size).unwrap();
                 let boxed = r
-                    .composite(&layer, &mask, &r.boxes(&drawing, size))
+                    .composite(&layer, &mask, &r.boxes(&drawing, size), None)
                     .unwrap();
                 let whole = whole_frame(&r, &layer, &mask);
                 let differ =
