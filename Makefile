@@ -72,9 +72,12 @@ test: deps testdeps toolchain pydeps nostd
 	@awk '/^test result:/ { p += $$4; f += $$6 } END { printf "tests: %d passed, %d failed\n", p, f }' \
 		target/test-doc.log target/test-all.log
 
-# Criterion benchmarks (figures go in closing notes, never in tests).
+# Criterion benchmarks and the latency benchmark (figures go in closing
+# notes and docs/performance.md, never in tests), then the side-by-side
+# table of ours, the 2016 steps' and the targets.
 bench: deps
-	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision --bench sim
+	$(CARGO) bench --bench protocol --bench radio --bench world --bench plan --bench vision --bench sim --bench latency
+	@$(CARGO) bench --bench table 2>/dev/null
 
 # The fuzz campaign: every target of crates/fuzz for FUZZ_SECONDS each,
 # with cargo-fuzz and libFuzzer (make test runs the same properties on the
