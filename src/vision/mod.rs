@@ -11,6 +11,7 @@
 //! - [`plugin`]: the vision thread of a live run and its `Ingest` system.
 
 pub mod annotate;
+pub mod backdrop;
 pub mod blobs;
 pub mod calibrate;
 pub mod classify;
