@@ -144,8 +144,10 @@ pub struct Memory {
     pub target: Option<DVec2>,
     /// The heading a turn-only action turns the robot to (taken likewise).
     pub face: Option<f64>,
-    /// Whether the last packet left the wheels slowed (SPD_SET below 255):
-    /// the next one starts at full power again.
+    /// Whether the wheels may be slowed: a packet has set SPD_SET below
+    /// 255. From then on every packet starts at full power, since the one
+    /// that restored it may have been superseded before it ran
+    /// (`full_speed_first` in the actions).
     pub slowed: bool,
 }
 
