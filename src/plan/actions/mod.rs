@@ -264,10 +264,10 @@ pub fn catch_point(
 /// From then on every packet starts at full speed, not only the next one:
 /// the link sends only the newest packet, so the one that restored full
 /// speed may have been superseded before it ran, and the packet after it
-/// would run slowed, and so would every later one. That left robots at a
-/// third of their power for long stretches of a match (against basic, 65
-/// of 100 matches won; 83 with this rule). It costs two bytes a packet, and
-/// is left out of a packet it would make too long.
+/// would run slowed, and so would every later one: a robot could be left
+/// at a third of its power for long stretches of a match (against basic,
+/// 65 of 100 matches won; 83 with this rule). It costs two bytes a packet,
+/// and is left out of a packet it would make too long.
 pub fn full_speed_first(instructions: &[Instruction], slowed: bool) -> (Vec<Instruction>, bool) {
     let sets = |i: &Instruction| matches!(i, Instruction::SpdSet(_));
     let mut out = Vec::with_capacity(instructions.len() + 1);
