@@ -172,6 +172,17 @@ fn colour_ranges_come_from_samples() {
             &img.to_string_lossy(),
             "--sample",
             &format!("red:{},{}", b.0, b.1),
+            // More of the ball, as a user clicks it: red's hue straddles 0
+            // only where the noise makes a pixel a little blue, and nine
+            // pixels of one 3x3 sample can all miss that.
+            "--sample",
+            &format!("red:{},{}", b.0 - 2, b.1),
+            "--sample",
+            &format!("red:{},{}", b.0 + 2, b.1),
+            "--sample",
+            &format!("red:{},{}", b.0, b.1 - 2),
+            "--sample",
+            &format!("red:{},{}", b.0, b.1 + 2),
             "--sample",
             &format!("blue:{},{}", c.0, c.1),
             "--write",
