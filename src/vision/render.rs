@@ -123,15 +123,7 @@ impl Renderer {
                 out
             }
         };
-        let mut soft_background = Mat::default();
-        imgproc::gaussian_blur(
-            &background,
-            &mut soft_background,
-            Size::new(3, 3),
-            BLUR_SIGMA,
-            BLUR_SIGMA,
-            core::BORDER_DEFAULT,
-        )?;
+        let soft_background = optics_blur(&background)?;
         let frame = background.size()?;
         let mut field = Mat::new_size_with_default(
             Size::new(frame.width + NOISE_SLACK, frame.height + NOISE_SLACK),
@@ -304,15 +296,7 @@ impl Renderer {
             let mut patch = Mat::roi(&self.background, patch_at)?.try_clone()?;
             self.blend(layer, mask, r)?
                 .copy_to(&mut Mat::roi_mut(&mut patch, within(r))?)?;
-            let mut soft = Mat::default();
-            imgproc::gaussian_blur(
-                &patch,
-                &mut soft,
-                Size::new(3, 3),
-                BLUR_SIGMA,
-                BLUR_SIGMA,
-                core::BORDER_DEFAULT,
-            )?;
+            let soft = optics_blur(&patch)?;
             let soft = Mat::roi(&soft, within(middle))?.try_clone()?;
             let soft = match (noise, &self.noise_field) {
                 (Some(at), Some(field)) => noisy(&soft, field, at + middle.tl())?,
@@ -452,6 +436,20 @@ fn merged(boxes: &[core::Rect], size: Size) -> Vec<core::Rect> {
     out
 }
 
+/// `image` through the optics' blur, a 3x3 Gaussian of [`BLUR_SIGMA`].
+fn optics_blur(image: &Mat) -> Result<Mat, VisionError> {
+    let mut soft = Mat::default();
+    imgproc::gaussian_blur(
+        image,
+        &mut soft,
+        Size::new(3, 3),
+        BLUR_SIGMA,
+        BLUR_SIGMA,
+        core::BORDER_DEFAULT,
+    )?;
+    Ok(soft)
+}
+
 /// `r` grown by `n` pixels each way, inside a frame of `size`.
 fn grow(r: core::Rect, n: i32, size: Size) -> core::Rect {
     let (x0, y0) = ((r.x - n).max(0), (r.y - n).max(0));
@@ -491,17 +489,7 @@ mod tests {
         let mut blended = Mat::default();
         sum.convert_to(&mut blended, core::CV_8UC3, 1.0, 0.0)
             .unwrap();
-        let mut soft = Mat::default();
-        imgproc::gaussian_blur(
-            &blended,
-            &mut soft,
-            Size::new(3, 3),
-            BLUR_SIGMA,
-            BLUR_SIGMA,
-            core::BORDER_DEFAULT,
-        )
-        .unwrap();
-        soft
+        optics_blur(&blended).unwrap()
     }
 
     #[test]
