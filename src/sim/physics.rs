@@ -44,6 +44,7 @@ pub struct RobotBody {
 pub struct Physics {
     world: PhysicsWorld,
     ball: RigidBodyHandle,
+    ball_collider: ColliderHandle,
     robots: Vec<RobotBody>,
     params: SimParams,
     arm_closed: f64,
@@ -126,13 +127,14 @@ impl Physics {
             .mass(params.ball_mass as f32)
             .restitution(e as f32)
             .friction(0.1);
-        let (ball, _) = world.insert(ball, collider);
+        let (ball, ball_collider) = world.insert(ball, collider);
         // Closed: the tips 10 mm off the centre line.
         let hy = params.robot_size.1 / 2.0;
         let arm_closed = -((hy - 10.0) / params.arm_length).clamp(-1.0, 1.0).asin();
         Physics {
             world,
             ball,
+            ball_collider,
             robots: Vec::new(),
             params: params.clone(),
             arm_closed,
@@ -268,10 +270,19 @@ impl Physics {
         ) + r
     }
 
-    /// Whether the ball touches robot `i` (its chassis grown by `reach`).
+    /// Whether the ball touches robot `i`: its chassis grown by `reach`,
+    /// either grabber arm in contact with it in the last step, or the ball
+    /// held between the arms.
     pub fn touches(&self, i: usize, reach: DVec2) -> bool {
         let b = self.ball_in_frame(i);
-        b.x.abs() <= reach.x && b.y.abs() <= reach.y
+        let r = &self.robots[i];
+        (b.x.abs() <= reach.x && b.y.abs() <= reach.y)
+            || r.holds
+            || r.arms.iter().any(|&arm| {
+                self.world
+                    .contact_pair(arm, self.ball_collider)
+                    .is_some_and(|c| c.has_any_active_contact())
+            })
     }
 
     /// Fire robot `i`'s kicker: a ball in front of it leaves at the kick
@@ -398,6 +409,27 @@ mod tests {
         let vel = p.ball_velocity();
         assert!(vel.length() > 2000.0, "{vel}");
         assert!((vel.y.atan2(vel.x) - h).abs() < 0.1);
+    }
+
+    #[test]
+    fn a_ball_meeting_an_open_arm_touches_the_robot() {
+        // The open left arm stands out from the front corner (110, 110) to
+        // about (98, 250); a ball rolling onto its middle is beyond the
+        // chassis' reach (150 mm sideways) but touches the robot.
+        let mut p = physics();
+        let i = p.add_robot(DVec2::ZERO, 0.0);
+        p.place_ball(DVec2::new(104.0, 300.0), DVec2::new(0.0, -400.0));
+        let reach = p.touch_reach();
+        let mut touched = false;
+        for _ in 0..100 {
+            p.step();
+            let b = p.ball_at();
+            if b.y > reach.y + 10.0 {
+                touched |= p.touches(i, reach);
+            }
+        }
+        assert!(touched, "the arm's touch counts");
+        assert!(p.ball_velocity().y > 0.0, "it bounced off the arm");
     }
 
     #[test]
