@@ -143,9 +143,15 @@ fn decide(plan: &Plan, scene: &Scene) -> LastDecision {
 
 /// A plan whose defender always takes `action`.
 fn only(action: &str) -> Plan {
+    only_with(action, "")
+}
+
+/// ... with these params set.
+fn only_with(action: &str, params: &str) -> Plan {
     let text = format!(
         r#"(
     extends: "common.ron",
+    params: {{ {params} }},
     robots: {{ 1: "defender", 2: "attacker" }},
     roles: {{ "defender": [(when: Always, goal: "Do")], "attacker": [(when: Always, goal: "Do")] }},
     goals: {{ "Do": [(when: Always, action: {action})] }},
@@ -367,4 +373,33 @@ fn an_action_from_outside_is_one_type_and_one_registration() {
             .iter(world)
             .all(|c| c.last_at.is_some())
     );
+}
+
+#[test]
+fn a_turn_that_would_bat_a_loose_ball_towards_our_goal_goes_the_long_way() {
+    use Instruction::Spin;
+    // Facing +x, the ball 200 mm to the right: FaceBall turns a quarter
+    // right, and the open right arm would bat the ball towards -x, our goal.
+    let s = scene(
+        (-1100.0, 200.0, 0.0),
+        (-1100.0, 0.0, 0.0, 0.0),
+        "open",
+        "Normal",
+    );
+    let short = decide(&only("FaceBall"), &s);
+    assert_eq!(short.instructions, [Spin(5400)], "the 2016 turn");
+    let guarded = only_with("FaceBall", r#""turn_sweep": Mm(300)"#);
+    let long = decide(&guarded, &s);
+    assert_eq!(long.instructions, [Spin(-16200)], "three quarters left");
+    // The decision waits for the longer turn: 0.25 s + 0.5 s per 45 degrees.
+    let delay = long.explanation.unwrap().delay;
+    assert!((delay - (0.25 + 0.5 * 6.0)).abs() < 1e-9, "{delay}");
+    // With the ball in their half nothing changes.
+    let far = scene(
+        (1100.0, 200.0, 0.0),
+        (1100.0, 0.0, 0.0, 0.0),
+        "open",
+        "Normal",
+    );
+    assert_eq!(decide(&guarded, &far).instructions, [Spin(5400)]);
 }

@@ -32,6 +32,8 @@ pub enum PlanSystems {
     SelectAction,
     /// Act: one system per action kind writes instructions and a delay.
     Actions,
+    /// Act: an order that would turn the arms into a loose ball steps clear first.
+    Sweep,
     /// Act: the decision recorded, with its explanation and next time.
     Record,
     /// Act: the instructions out as messages.

@@ -9,6 +9,7 @@
 //! - [`decision`]: a decision's components and the planner's system sets;
 //! - [`plugin`]: the planner's systems in Assess, Decide and Act;
 //! - [`actions`]: one file and one system per action;
+//! - [`sweep`]: no turn with a loose ball inside the arms' sweep;
 //! - [`reload`]: the plan in use, and hot reload off the control thread;
 //! - [`scene`], [`explain`]: frozen moments, decided by the same systems;
 //! - [`geometry`]: catch-points and rotation choice, the rotation threshold,
@@ -32,6 +33,7 @@ pub mod scene;
 pub mod situation;
 pub mod source;
 pub mod spec;
+pub mod sweep;
 pub mod vocabulary;
 
 use std::path::Path;

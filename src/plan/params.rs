@@ -147,11 +147,16 @@ pub struct Beliefs {
     /// ... plus this for every half turn it needs to face the ball, s (0,
     /// the 2016 rule, makes it the nearest robot).
     pub reach_half_turn: f64,
+    /// A turning robot's open arms sweep a ball whose centre is this near
+    /// its centre: no turn is sent with a loose ball that near, the robot
+    /// steps clear first (`plan::sweep`), mm (0, the 2016 planner, turns
+    /// anywhere).
+    pub turn_sweep: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 10] = [
+    pub const PARAMS: [(&'static str, Kind); 11] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -162,10 +167,11 @@ impl Beliefs {
         ("has_ball_width", Kind::Length),
         ("reach_speed", Kind::Speed),
         ("reach_half_turn", Kind::Time),
+        ("turn_sweep", Kind::Length),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 10]) -> Beliefs {
+    pub fn from_values(v: [f64; 11]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -177,6 +183,7 @@ impl Beliefs {
             has_ball_width: v[7],
             reach_speed: v[8],
             reach_half_turn: v[9],
+            turn_sweep: v[10],
         }
     }
 
@@ -254,7 +261,7 @@ mod tests {
 
     #[test]
     fn the_time_to_reach_counts_the_turn() {
-        let mut v = [0.0; 10];
+        let mut v = [0.0; 11];
         v[8] = 300.0;
         let nearest = Beliefs::from_values(v);
         let ball = glam::DVec2::new(600.0, 0.0);

@@ -65,6 +65,7 @@ impl Plugin for PlanPlugin {
                 Update,
                 (
                     PlanSystems::Actions.run_if(anyone_deciding),
+                    PlanSystems::Sweep.run_if(anyone_deciding),
                     PlanSystems::Record.run_if(anyone_deciding),
                     PlanSystems::Send,
                 )
@@ -79,6 +80,7 @@ impl Plugin for PlanPlugin {
                     decision_due.in_set(PlanSystems::Due),
                     select_goals.in_set(PlanSystems::SelectGoal),
                     select_actions.in_set(PlanSystems::SelectAction),
+                    super::sweep::clear_turns_of_orders.in_set(PlanSystems::Sweep),
                     record_decisions.in_set(PlanSystems::Record),
                     send_actions.in_set(PlanSystems::Send),
                 ),

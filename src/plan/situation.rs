@@ -336,6 +336,7 @@ mod tests {
             has_ball_width: 100_000.0,
             reach_speed: 340.0,
             reach_half_turn: 0.0,
+            turn_sweep: 0.0,
         }
     }
 

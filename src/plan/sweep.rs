@@ -1,0 +1,356 @@
+//! Turning beside the ball: a turn that would swing the robot's arms into a loose ball and bat it towards our goal goes the other way round.
+//!
+//! Open, the grabber arms stand out sideways from the front corners, so a
+//! turning robot sweeps a circle of about 270 mm radius round its centre,
+//! and a ball in its way is batted off along the arm's motion, at up to
+//! 1.5 m/s in the simulator. Near our goal that is an own goal waiting to
+//! happen: of 33 own goals in 100 matches against `basic.ron`, six were a
+//! robot turning beside a loose ball in our goal mouth (docs/play.md).
+//!
+//! A turn either way sweeps the same ball, but bats it in opposite
+//! directions. So before a decision's instructions are recorded and sent,
+//! [`clear_turns`] follows them from the robot's pose, the ball taken where
+//! it is now and checked against the robot's outline every 2 degrees of
+//! each turn; a turn that would meet the ball and push it towards our
+//! goal's centre is sent the long way round instead (an MV with such a
+//! turn is taken apart into SPIN, STRAIT, SPIN for it). The long way takes
+//! longer, so the decision's delay grows to cover it. The check works on
+//! instructions, not on actions, so every action, and any added from
+//! outside, gets it.
+//!
+//! Only a ball within `turn_sweep` of the robot and in our half is
+//! checked (one batted towards our goal from their half is no danger); a
+//! held ball turns with the robot and an unseen one is not known, so both
+//! are left alone. `turn_sweep` 0 (`common.ron`, the 2016 planner) turns
+//! the short way always.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use super::actions::spin;
+use super::decision::{Decided, DecisionClock};
+use super::geometry::right_of;
+use super::reload::ActivePlan;
+use super::situation::Situation;
+use crate::protocol::Instruction;
+use crate::protocol::abi::AbiPose;
+use crate::world::geometry::wrap_angle;
+
+/// The robot's outline in its own frame (x forward, mm): a 220 mm square
+/// chassis with a grabber arm 140 mm long at each front corner, standing
+/// out 95 degrees from forward when open, the tips meeting 10 mm either
+/// side of the centre line ahead of the front when closed (the 2016
+/// robot, and the simulator's).
+const HALF: f64 = 110.0;
+const ARM: f64 = 140.0;
+const ARM_OPEN: f64 = 1.66;
+/// The ball's radius and a margin for the camera's error, mm.
+const BALL_REACH: f64 = 25.0 + 10.0;
+
+/// Whether a ball centred at `b` (robot frame) touches the outline.
+fn touches(b: DVec2, open: bool) -> bool {
+    let r = BALL_REACH;
+    if b.x.abs() <= HALF + r && b.y.abs() <= HALF + r {
+        return true;
+    }
+    let closed = -((HALF - 10.0) / ARM).asin();
+    let angle = if open { ARM_OPEN } else { closed };
+    [1.0, -1.0].into_iter().any(|side: f64| {
+        let base = DVec2::new(HALF, side * HALF);
+        let tip = base + DVec2::new(angle.cos(), side * angle.sin()) * ARM;
+        super::replan::distance_to_segment(b, base, tip) <= r
+    })
+}
+
+/// Whether turning by `turn` (counter-clockwise radians) from `heading`
+/// at `at` swings the outline into the ball, checked every 2 degrees.
+pub fn turn_sweeps(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> bool {
+    let d = ball - at;
+    let steps = (turn.abs().to_degrees() / 2.0).ceil().max(1.0) as usize;
+    (0..=steps).any(|k| {
+        let h = heading + turn * k as f64 / steps as f64;
+        let b = DVec2::new(
+            d.x * h.cos() + d.y * h.sin(),
+            -d.x * h.sin() + d.y * h.cos(),
+        );
+        touches(b, open)
+    })
+}
+
+/// A turn, counter-clockwise radians, from ABI arc-minutes (clockwise).
+fn turn_of(arcmin: i16) -> f64 {
+    -(f64::from(arcmin) / 60.0).to_radians()
+}
+
+/// An MV's parts as the firmware runs them (`compile_mv`): the first turn,
+/// the sideways move (mm, right positive) and the last turn, radians.
+pub fn mv_parts(from: AbiPose, to: AbiPose) -> (f64, f64, f64) {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let d = DVec2::new(f64::from(to.x - from.x), f64::from(to.y - from.y));
+    let heading = turn_of(from.angle);
+    let (mut first, mut signed) = (0.0, d.length());
+    if signed >= 1.0 {
+        first = wrap_angle(d.y.atan2(d.x) - (heading - FRAC_PI_2));
+        if first.abs() > FRAC_PI_2 {
+            first -= PI * first.signum();
+            signed = -signed;
+        }
+    }
+    let last = wrap_angle(turn_of(to.angle) - (heading + first));
+    (first, signed, last)
+}
+
+/// Where a turn first meets the ball: the direction it pushes the ball
+/// (the arm's motion at the ball), or `None` when it never meets it.
+fn push_of(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> Option<DVec2> {
+    turn_sweeps(at, heading, ball, turn, open).then(|| {
+        let r = ball - at;
+        DVec2::new(-r.y, r.x).normalize_or_zero() * turn.signum()
+    })
+}
+
+/// `instructions` from a robot at `at` facing `heading` with the ball at
+/// `ball` (only a ball within `sweep` is checked, against the outline with
+/// grabbers `open` or not), with every turn that would bat the ball
+/// towards `home` (our goal's centre) sent the long way round; `None` when
+/// no turn needs it.
+pub fn clear_turns(
+    at: DVec2,
+    heading: f64,
+    ball: DVec2,
+    sweep: f64,
+    home: DVec2,
+    open: bool,
+    instructions: &[Instruction],
+) -> Option<Vec<Instruction>> {
+    use std::f64::consts::TAU;
+    // The turn to make instead, when this one bats the ball goalwards.
+    let instead = |p: DVec2, h: f64, turn: f64| {
+        let goalwards =
+            |t: f64| push_of(p, h, ball, t, open).is_some_and(|push| push.dot(home - ball) > 0.0);
+        (turn != 0.0 && p.distance(ball) < sweep && goalwards(turn))
+            .then(|| turn - TAU * turn.signum())
+    };
+    let (mut at, mut heading) = (at, heading);
+    let mut changed = false;
+    let mut out = Vec::with_capacity(instructions.len() + 2);
+    for &i in instructions {
+        match i {
+            Instruction::Spin(a) => {
+                let turn = instead(at, heading, turn_of(a)).unwrap_or(turn_of(a));
+                changed |= turn != turn_of(a);
+                heading += turn;
+                out.push(if turn == turn_of(a) { i } else { spin(turn) });
+            }
+            Instruction::Strait(d) | Instruction::Arc { distance: d, .. } => {
+                at += right_of(heading) * f64::from(d);
+                out.push(i);
+            }
+            Instruction::Mv { from, to } => {
+                let (first, signed, last) = mv_parts(from, to);
+                let end = at + right_of(heading + first) * signed;
+                let new_first = instead(at, heading, first);
+                let new_last = instead(end, heading + first, last);
+                if new_first.is_none() && new_last.is_none() {
+                    out.push(i);
+                } else {
+                    changed = true;
+                    let (first, last) = (new_first.unwrap_or(first), new_last.unwrap_or(last));
+                    out.extend((first.abs() > 1e-3).then(|| spin(first)));
+                    out.push(Instruction::Strait(signed.round() as i16));
+                    out.extend((last.abs() > 1e-3).then(|| spin(last)));
+                }
+                at = end;
+                heading += first + last;
+            }
+            _ => out.push(i),
+        }
+    }
+    changed.then_some(out)
+}
+
+/// Act, after the actions: each order with a turn that would bat a loose
+/// ball in our half towards our goal turns the other way ([`clear_turns`]),
+/// its delay grown to cover the longer turn.
+pub fn clear_turns_of_orders(
+    plan: Res<ActivePlan>,
+    mut robots: Query<(&DecisionClock, &Situation, &mut Decided)>,
+) {
+    let sweep = plan.plan.beliefs.turn_sweep;
+    if sweep <= 0.0 {
+        return;
+    }
+    let timing = &plan.plan.timing;
+    for (clock, s, mut decided) in &mut robots {
+        let (Some(ball), false, true) = (s.ball, s.has_ball, clock.due) else {
+            continue;
+        };
+        if ball.at.distance(s.our_goal.centre) > ball.at.distance(s.their_goal.centre) {
+            continue;
+        }
+        let Some(order) = decided.order.as_mut() else {
+            continue;
+        };
+        let me = s.me;
+        let Some(cleared) = clear_turns(
+            me.at,
+            me.heading,
+            ball.at,
+            sweep,
+            s.our_goal.centre,
+            s.grabbers_open,
+            &order.instructions,
+        ) else {
+            continue;
+        };
+        let needs: f64 = cleared
+            .iter()
+            .map(|i| match *i {
+                Instruction::Spin(a) => timing.turn_delay(turn_of(a)),
+                Instruction::Strait(d) => timing.move_delay(f64::from(d)),
+                _ => 0.0,
+            })
+            .sum();
+        order.delay = order.delay.max(needs);
+        order.instructions = cleared;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    const SWEEP: f64 = 300.0;
+    const HOME: DVec2 = DVec2::new(-1500.0, 0.0);
+
+    fn pose(x: i16, y: i16, deg: f64) -> AbiPose {
+        AbiPose {
+            x,
+            y,
+            angle: (-deg * 60.0) as i16,
+        }
+    }
+
+    fn turn(i: &Instruction) -> f64 {
+        match *i {
+            Instruction::Spin(a) => turn_of(a),
+            ref other => panic!("not a SPIN: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_turn_that_would_bat_the_ball_towards_our_goal_goes_the_long_way() {
+        // Facing +x, the ball 200 mm to the left: a quarter turn to the
+        // left swings the left arm into it and bats it towards -x, our goal.
+        let ball = DVec2::new(0.0, 200.0);
+        let out = clear_turns(
+            DVec2::ZERO,
+            0.0,
+            ball,
+            SWEEP,
+            HOME,
+            true,
+            &[spin(FRAC_PI_2)],
+        )
+        .expect("changed");
+        assert_eq!(out.len(), 1);
+        assert!((turn(&out[0]) + 3.0 * FRAC_PI_2).abs() < 1e-3, "{out:?}");
+        // That way round, the right arm bats it towards +x: away.
+        assert!(
+            push_of(DVec2::ZERO, 0.0, ball, turn(&out[0]), true)
+                .unwrap()
+                .x
+                > 0.9
+        );
+        // Our goal on the other side: the short way is the one that bats
+        // it away, and it is kept.
+        let east = DVec2::new(1500.0, 0.0);
+        assert_eq!(
+            clear_turns(
+                DVec2::ZERO,
+                0.0,
+                ball,
+                SWEEP,
+                east,
+                true,
+                &[spin(FRAC_PI_2)]
+            ),
+            None
+        );
+    }
+
+    #[test]
+    fn a_turn_that_misses_the_ball_or_a_ball_out_of_reach_is_left_alone() {
+        // The ball dead ahead at the catch distance: a 20 degree turn
+        // keeps the arms, out at the sides, clear of it.
+        let ahead = DVec2::new(200.0, 0.0);
+        assert!(!turn_sweeps(DVec2::ZERO, 0.0, ahead, 0.35, true));
+        assert_eq!(
+            clear_turns(DVec2::ZERO, 0.0, ahead, SWEEP, HOME, true, &[spin(0.35)]),
+            None
+        );
+        // ... but a half turn swings an arm through it.
+        assert!(turn_sweeps(DVec2::ZERO, 0.0, ahead, PI, true));
+        // Farther than the sweep: never checked.
+        let far = DVec2::new(0.0, 400.0);
+        assert_eq!(
+            clear_turns(DVec2::ZERO, 0.0, far, SWEEP, HOME, true, &[spin(FRAC_PI_2)]),
+            None
+        );
+        // Closed arms reach ahead, not out: a ball 260 mm off at the side
+        // is swept open, clear closed.
+        let side = DVec2::new(0.0, 260.0);
+        assert!(turn_sweeps(DVec2::ZERO, 0.0, side, FRAC_PI_2, true));
+        assert!(!turn_sweeps(DVec2::ZERO, 0.0, side, FRAC_PI_2, false));
+    }
+
+    #[test]
+    fn a_turn_after_a_move_is_judged_where_the_move_ends() {
+        // Slide 300 mm right (to y = -300), then turn right: the ball at
+        // (0, -500), 200 mm to the right of the end, would be batted
+        // towards -x. From the start it is 500 mm away.
+        let ball = DVec2::new(0.0, -500.0);
+        let order = [Instruction::Strait(300), spin(-FRAC_PI_2)];
+        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, HOME, true, &order).expect("changed");
+        assert_eq!(out[0], Instruction::Strait(300));
+        assert!((turn(&out[1]) - 3.0 * FRAC_PI_2).abs() < 1e-3, "{out:?}");
+    }
+
+    #[test]
+    fn an_mv_whose_last_turn_would_bat_the_ball_in_is_taken_apart() {
+        // From the origin facing +x to (0, -300) facing -y: a plain right
+        // slide, then a quarter turn right, whose right arm would meet the
+        // ball 200 mm behind and to the right and bat it towards -x.
+        let order = [Instruction::Mv {
+            from: pose(0, 0, 0.0),
+            to: pose(0, -300, -90.0),
+        }];
+        let end = DVec2::new(0.0, -300.0);
+        let ball =
+            end + DVec2::new((-100f64).to_radians().cos(), (-100f64).to_radians().sin()) * 200.0;
+        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, HOME, true, &order).expect("changed");
+        assert_eq!(out[0], Instruction::Strait(300));
+        assert!((turn(&out[1]) - 3.0 * FRAC_PI_2).abs() < 1e-3, "{out:?}");
+        assert_eq!(out.len(), 2);
+        // With the ball far from both ends it goes as it is.
+        let far = DVec2::new(800.0, 800.0);
+        assert_eq!(
+            clear_turns(DVec2::ZERO, 0.0, far, SWEEP, HOME, true, &order),
+            None
+        );
+    }
+
+    #[test]
+    fn mv_parts_match_the_firmware() {
+        // Facing +x, to a point up and to the left: an eighth of a turn
+        // left, then a strafe left.
+        let (first, signed, last) = mv_parts(pose(0, 0, 0.0), pose(-100, 100, 0.0));
+        assert!(
+            (first - std::f64::consts::FRAC_PI_4).abs() < 1e-9,
+            "{first}"
+        );
+        assert!((signed + 141.42).abs() < 0.01, "{signed}");
+        assert!((first + last).abs() < 1e-9);
+    }
+}
