@@ -8,7 +8,12 @@
 //!
 //! On a machine whose two cores share one physical core, the recording
 //! thread's work slows the tick's thread whatever the code does, and
-//! timings vary by a third from run to run. So the bench can also count:
+//! timings vary by a third from run to run; run back to back, as criterion
+//! runs them (100,000 ticks a second, a match runs 30), the recording
+//! thread never rests and competes with the tick for the two cores. So
+//! after criterion the bench times ticks paced 1 ms apart, as a match runs
+//! them, with and without the recording, and writes the cost to
+//! `target/record_cost.json` for `make bench`'s table. And it can count:
 //! `CRAB_BENCH_TICKS=N` runs N ticks of `CRAB_BENCH_CASE` (`planned` or
 //! `recorded`) without criterion, for `valgrind --tool=callgrind
 //! --separate-threads=yes`, whose instruction counts per thread repeat
@@ -146,4 +151,57 @@ fn main() {
     }
     benches();
     Criterion::default().configure_from_args().final_summary();
+    // Under `cargo test` (no --bench) a few ticks, to check that it runs.
+    let bench = std::env::args().any(|a| a == "--bench");
+    let (planned, recorded) = if bench { paced(200, 25) } else { paced(5, 1) };
+    let cost = (recorded / planned - 1.0) * 100.0;
+    println!(
+        "paced ticks (1 ms apart, medians): planned {planned:.1} us, recorded {recorded:.1} us: recording costs {cost:+.1}%"
+    );
+    if bench {
+        let json = serde_json::json!({
+            "planned_us": planned,
+            "recorded_us": recorded,
+            "cost_pct": cost,
+        });
+        std::fs::write("target/record_cost.json", json.to_string())
+            .expect("write target/record_cost.json");
+    }
+}
+
+/// What recording costs a tick at a steady rate, as in a match: each
+/// tick starts 1 ms after the one before (a live match ticks every 33 ms),
+/// so the recording thread has written the last tick's messages before the
+/// next, as it does in a match, instead of competing with the tick for the
+/// cores as it must when criterion runs ticks back to back. The two cases
+/// run in alternating blocks of `ticks`, so the machine's drift falls on
+/// both; returns the median of each tick's own time, us, without and with
+/// the recording.
+fn paced(ticks: usize, blocks: usize) -> (f64, f64) {
+    use std::time::Instant;
+    let mut cases = [Bench::new(true, false), Bench::new(true, true)];
+    let mut times: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..blocks {
+        for (case, times) in cases.iter_mut().zip(&mut times) {
+            for _ in 0..ticks {
+                let start = Instant::now();
+                case.step();
+                times.push(start.elapsed().as_secs_f64() * 1e6);
+                let next = start + Duration::from_millis(1);
+                std::thread::sleep(next.saturating_duration_since(Instant::now()));
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>, case: &str| {
+        v.sort_by(f64::total_cmp);
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let p99 = v[v.len() * 99 / 100];
+        println!(
+            "paced {case}: median {:.1} us, mean {mean:.1} us, p99 {p99:.1} us",
+            v[v.len() / 2]
+        );
+        v[v.len() / 2]
+    };
+    let [a, b] = &mut times;
+    (median(a, "planned"), median(b, "recorded"))
 }
