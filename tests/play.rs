@@ -72,9 +72,11 @@ fn own_goals(path: &str) -> (Vec<u64>, u32) {
 
 #[test]
 fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_than_in_2016() {
-    // The target is none of 50; game.ron turns in 2 (docs/play.md
-    // reports it as missed). What holds, and must keep holding: fewer own
-    // goals than the 2016 defender on the same 50 balls, meeting as many.
+    // The target is none of 50; game.ron turns in 3 (docs/play.md
+    // reports it as missed): 2 while only the chassis counted as a touch,
+    // 3 with the arms' touches counted too, on the same balls. What holds,
+    // and must keep holding: fewer own goals than the 2016 defender on
+    // the same 50 balls, meeting as many.
     let (game, game_met) = own_goals("plans/game.ron");
     let (seed, seed_met) = own_goals("plans/seed.ron");
     eprintln!("own goals: game {game:?} ({game_met} met), seed {seed:?} ({seed_met} met)");
@@ -86,7 +88,7 @@ fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_tha
         game.len() < seed.len(),
         "own goals: game {game:?} ({game_met} met), seed {seed:?} ({seed_met} met)"
     );
-    assert!(game.len() <= 2, "own goals in seeds {game:?}");
+    assert!(game.len() <= 3, "own goals in seeds {game:?}");
 }
 
 /// Seconds to grab a ball 450 mm away from the defender of `path`, at ten
