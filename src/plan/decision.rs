@@ -32,7 +32,7 @@ pub enum PlanSystems {
     SelectAction,
     /// Act: one system per action kind writes instructions and a delay.
     Actions,
-    /// Act: an order that would turn the arms into a loose ball steps clear first.
+    /// Act: a turn that would bat a loose ball towards our goal goes the long way round.
     Sweep,
     /// Act: the decision recorded, with its explanation and next time.
     Record,

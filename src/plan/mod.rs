@@ -9,7 +9,7 @@
 //! - [`decision`]: a decision's components and the planner's system sets;
 //! - [`plugin`]: the planner's systems in Assess, Decide and Act;
 //! - [`actions`]: one file and one system per action;
-//! - [`sweep`]: no turn with a loose ball inside the arms' sweep;
+//! - [`sweep`]: no turn bats a loose ball towards our goal;
 //! - [`reload`]: the plan in use, and hot reload off the control thread;
 //! - [`scene`], [`explain`]: frozen moments, decided by the same systems;
 //! - [`geometry`]: catch-points and rotation choice, the rotation threshold,

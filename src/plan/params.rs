@@ -147,10 +147,10 @@ pub struct Beliefs {
     /// ... plus this for every half turn it needs to face the ball, s (0,
     /// the 2016 rule, makes it the nearest robot).
     pub reach_half_turn: f64,
-    /// A turning robot's open arms sweep a ball whose centre is this near
-    /// its centre: no turn is sent with a loose ball that near, the robot
-    /// steps clear first (`plan::sweep`), mm (0, the 2016 planner, turns
-    /// anywhere).
+    /// A loose ball in our half this near a robot is checked against its
+    /// outline through every turn it is sent, and a turn that would bat it
+    /// towards our goal goes the long way round (`plan::sweep`), mm (0,
+    /// the 2016 planner, turns the short way always).
     pub turn_sweep: f64,
 }
 

@@ -29,12 +29,11 @@ use glam::DVec2;
 
 use super::actions::spin;
 use super::decision::{Decided, DecisionClock};
-use super::geometry::right_of;
+use super::geometry::{right_of, unit};
 use super::reload::ActivePlan;
 use super::situation::Situation;
 use crate::protocol::Instruction;
-use crate::protocol::abi::AbiPose;
-use crate::world::geometry::wrap_angle;
+use crab_firmware::command::mv_parts;
 
 /// The robot's outline in its own frame (x forward, mm): a 220 mm square
 /// chassis with a grabber arm 140 mm long at each front corner, standing
@@ -69,35 +68,14 @@ pub fn turn_sweeps(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) 
     let steps = (turn.abs().to_degrees() / 2.0).ceil().max(1.0) as usize;
     (0..=steps).any(|k| {
         let h = heading + turn * k as f64 / steps as f64;
-        let b = DVec2::new(
-            d.x * h.cos() + d.y * h.sin(),
-            -d.x * h.sin() + d.y * h.cos(),
-        );
-        touches(b, open)
+        // In the robot's frame: x ahead, y to its left.
+        touches(DVec2::new(d.dot(unit(h)), -d.dot(right_of(h))), open)
     })
 }
 
 /// A turn, counter-clockwise radians, from ABI arc-minutes (clockwise).
 fn turn_of(arcmin: i16) -> f64 {
     -(f64::from(arcmin) / 60.0).to_radians()
-}
-
-/// An MV's parts as the firmware runs them (`compile_mv`): the first turn,
-/// the sideways move (mm, right positive) and the last turn, radians.
-pub fn mv_parts(from: AbiPose, to: AbiPose) -> (f64, f64, f64) {
-    use std::f64::consts::{FRAC_PI_2, PI};
-    let d = DVec2::new(f64::from(to.x - from.x), f64::from(to.y - from.y));
-    let heading = turn_of(from.angle);
-    let (mut first, mut signed) = (0.0, d.length());
-    if signed >= 1.0 {
-        first = wrap_angle(d.y.atan2(d.x) - (heading - FRAC_PI_2));
-        if first.abs() > FRAC_PI_2 {
-            first -= PI * first.signum();
-            signed = -signed;
-        }
-    }
-    let last = wrap_angle(turn_of(to.angle) - (heading + first));
-    (first, signed, last)
 }
 
 /// Where a turn first meets the ball: the direction it pushes the ball
@@ -136,12 +114,17 @@ pub fn clear_turns(
     let mut out = Vec::with_capacity(instructions.len() + 2);
     for &i in instructions {
         match i {
-            Instruction::Spin(a) => {
-                let turn = instead(at, heading, turn_of(a)).unwrap_or(turn_of(a));
-                changed |= turn != turn_of(a);
-                heading += turn;
-                out.push(if turn == turn_of(a) { i } else { spin(turn) });
-            }
+            Instruction::Spin(a) => match instead(at, heading, turn_of(a)) {
+                Some(long) => {
+                    changed = true;
+                    heading += long;
+                    out.push(spin(long));
+                }
+                None => {
+                    heading += turn_of(a);
+                    out.push(i);
+                }
+            },
             Instruction::Strait(d) | Instruction::Arc { distance: d, .. } => {
                 at += right_of(heading) * f64::from(d);
                 out.push(i);
@@ -219,6 +202,7 @@ pub fn clear_turns_of_orders(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::protocol::abi::AbiPose;
     use std::f64::consts::{FRAC_PI_2, PI};
 
     const SWEEP: f64 = 300.0;
@@ -339,18 +323,5 @@ mod tests {
             clear_turns(DVec2::ZERO, 0.0, far, SWEEP, HOME, true, &order),
             None
         );
-    }
-
-    #[test]
-    fn mv_parts_match_the_firmware() {
-        // Facing +x, to a point up and to the left: an eighth of a turn
-        // left, then a strafe left.
-        let (first, signed, last) = mv_parts(pose(0, 0, 0.0), pose(-100, 100, 0.0));
-        assert!(
-            (first - std::f64::consts::FRAC_PI_4).abs() < 1e-9,
-            "{first}"
-        );
-        assert!((signed + 141.42).abs() < 0.01, "{signed}");
-        assert!((first + last).abs() < 1e-9);
     }
 }

@@ -246,14 +246,32 @@ pub fn compile(instruction: Instruction, profile: &RobotProfile) -> Compiled {
 
 /// MV as the final 2016 firmware compiled it: SPIN to the travel
 /// direction, BRAKE, STRAIT the distance, BRAKE, SPIN to `to`'s angle,
-/// BRAKE. The travel direction is taken relative to the robot's right axis
-/// and folded into +-90 degrees by flipping the distance's sign, so the
-/// robot always strafes. A move shorter than 1 mm turns only.
+/// BRAKE ([`mv_parts`]).
 pub fn compile_mv(from: AbiPose, to: AbiPose, min_spin: i16, brake: u16) -> [Command; 6] {
+    use core::f64::consts::PI;
+    let arcmin = |turn_ccw: f64| libm::round(-turn_ccw * 180.0 / PI * 60.0) as i16;
+    let (turn, signed, last) = mv_parts(from, to);
+    let strait = libm::round(signed).clamp(-32768.0, 32767.0) as i16;
+    [
+        Command::interruptible(Op::Spin(raise_spin(arcmin(turn), min_spin))),
+        Command::interruptible(Op::Brake(brake)),
+        Command::interruptible(Op::Strait(strait)),
+        Command::interruptible(Op::Brake(brake)),
+        Command::interruptible(Op::Spin(raise_spin(arcmin(last), min_spin))),
+        Command::interruptible(Op::Brake(brake)),
+    ]
+}
+
+/// An MV's three parts, as the firmware runs them: the first turn
+/// (counter-clockwise radians), the sideways move (mm, right positive) and
+/// the last turn. The travel direction is taken relative to the robot's
+/// right axis and folded into +-90 degrees by flipping the distance's
+/// sign, so the robot always strafes. A move shorter than 1 mm turns only.
+/// The planner follows an order's MVs with the same parts.
+pub fn mv_parts(from: AbiPose, to: AbiPose) -> (f64, f64, f64) {
     use crate::geometry::wrap_angle;
     use core::f64::consts::{FRAC_PI_2, PI};
     let rad = |arcmin: i16| -f64::from(arcmin) / 60.0 * PI / 180.0;
-    let arcmin = |turn_ccw: f64| libm::round(-turn_ccw * 180.0 / PI * 60.0) as i16;
     let (dx, dy) = (
         f64::from(to.x) - f64::from(from.x),
         f64::from(to.y) - f64::from(from.y),
@@ -270,15 +288,7 @@ pub fn compile_mv(from: AbiPose, to: AbiPose, min_spin: i16, brake: u16) -> [Com
         }
     }
     let last = wrap_angle(rad(to.angle) - (heading + turn));
-    let strait = libm::round(signed).clamp(-32768.0, 32767.0) as i16;
-    [
-        Command::interruptible(Op::Spin(raise_spin(arcmin(turn), min_spin))),
-        Command::interruptible(Op::Brake(brake)),
-        Command::interruptible(Op::Strait(strait)),
-        Command::interruptible(Op::Brake(brake)),
-        Command::interruptible(Op::Spin(raise_spin(arcmin(last), min_spin))),
-        Command::interruptible(Op::Brake(brake)),
-    ]
+    (turn, signed, last)
 }
 
 /// A non-zero SPIN smaller than `min` is raised to `min`, keeping its sign.
@@ -293,6 +303,20 @@ pub fn raise_spin(arcmin: i16, min: i16) -> i16 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mv_parts_fold_the_travel_onto_the_right_axis() {
+        // Facing +x, to a point up and to the left: an eighth of a turn
+        // left, then a strafe left.
+        let pose = |x, y, angle| AbiPose { x, y, angle };
+        let (first, signed, last) = mv_parts(pose(0, 0, 0), pose(-100, 100, 0));
+        assert!(
+            (first - core::f64::consts::FRAC_PI_4).abs() < 1e-9,
+            "{first}"
+        );
+        assert!((signed + 141.42).abs() < 0.01, "{signed}");
+        assert!((first + last).abs() < 1e-9);
+    }
     use std::string::{String, ToString};
     use std::vec::Vec;
 
