@@ -250,14 +250,38 @@ fn headings_wrap_at_plus_minus_180_degrees() {
         a += 1.0;
     }
     let (_, heading, _) = robot(&mut app, TeamColor::Blue, PlateColor::Green);
-    // 189 degrees is -171: near it, not near +9 or 0.
+    // 189 degrees is -171: near it, not near +9 or 0. A turn this slow
+    // (30 degrees a second) reads as not turning, and the still heading
+    // follows it within its `agree` of 0.1 rad (assets/world.ron).
     let err = tractor_crab::world::geometry::wrap_angle(heading.pitch - 189f64.to_radians());
+    assert!(err.abs() < 0.1, "{}", heading.pitch.to_degrees());
+    assert!(heading.pitch < 0.0);
+}
+
+#[test]
+fn a_still_robot_seen_either_side_of_180_degrees_reads_180() {
+    let mut app = app(Side::Left);
+    for k in 0..20 {
+        let a: f64 = if k % 2 == 0 { 178.0 } else { -178.0 };
+        frame(
+            &mut app,
+            None,
+            vec![plate(
+                TeamColor::Blue,
+                PlateColor::Green,
+                DVec2::ZERO,
+                a.to_radians(),
+            )],
+        );
+    }
+    let (_, heading, _) = robot(&mut app, TeamColor::Blue, PlateColor::Green);
+    // The mean of 178 and -178 is 180, not 0.
+    let err = tractor_crab::world::geometry::wrap_angle(heading.pitch - std::f64::consts::PI);
     assert!(
-        err.abs() < 2f64.to_radians(),
+        err.abs() < 1f64.to_radians(),
         "{}",
         heading.pitch.to_degrees()
     );
-    assert!(heading.pitch < 0.0);
 }
 
 #[test]

@@ -100,6 +100,10 @@ pub struct TrackParams {
     pub position: Noise,
     /// Heading noise (radians); unused for the ball.
     pub heading: Noise,
+    /// A second heading filter for a robot that is not turning; none: the
+    /// one filter throughout.
+    #[serde(default)]
+    pub still_heading: Option<StillHeading>,
     /// A detection implying more than this speed (mm/s) is a jump.
     pub max_speed: f64,
     /// Consistent detections after which a jump is accepted.
@@ -108,6 +112,23 @@ pub struct TrackParams {
     pub stale_after: f64,
     /// Seconds without a detection after which it is lost.
     pub lost_after: f64,
+}
+
+/// The heading of a robot that is not turning, from a filter that
+/// expects no turn: a sliding robot keeps its heading, and a filter quick
+/// enough to follow a spin passes the camera's noise on (and, predicted
+/// ahead, its rate's noise too). While the quick filter's rate is under
+/// `turning` and the two agree within `agree`, the heading is this
+/// filter's; otherwise it starts again from the quick one's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StillHeading {
+    /// Spectral density of the unmodelled turning ((rad/s^2)^2 s): small.
+    pub process: f64,
+    /// Above this rate (rad/s) the robot is turning.
+    pub turning: f64,
+    /// The filters disagree beyond this (radians).
+    pub agree: f64,
 }
 
 /// How current a track is.
@@ -149,6 +170,8 @@ struct Candidate {
 pub struct Track {
     axes: Option<[Cv1; 2]>,
     heading: Option<Cv1>,
+    /// The heading while not turning ([`StillHeading`]).
+    still: Option<Cv1>,
     /// Time of the state in `axes` and `heading`.
     t: f64,
     last_seen: Option<f64>,
@@ -214,9 +237,28 @@ impl Track {
                 }
                 None => self.heading = Some(Cv1::new(h, params.heading)),
             }
+            self.still_heading(h, params);
         }
         self.last_seen = Some(t);
         Observed::Accepted
+    }
+
+    /// The still filter after a heading `h` (the quick one already has it).
+    fn still_heading(&mut self, h: f64, params: &TrackParams) {
+        let (Some(still), Some(quick)) = (params.still_heading, self.heading) else {
+            self.still = None;
+            return;
+        };
+        let turning = quick.v.abs() > still.turning;
+        match self.still.as_mut() {
+            Some(f) if !turning && wrap_angle(f.x - quick.x).abs() <= still.agree => {
+                f.correct(wrap_angle(h - f.x), params.heading);
+                f.x = wrap_angle(f.x);
+                // No turn expected: its rate stays nil.
+                f.v = 0.0;
+            }
+            _ => self.still = (!turning).then(|| Cv1::new(quick.x, params.heading)),
+        }
     }
 
     fn reset(&mut self, t: f64, at: DVec2, heading: Option<f64>, params: &TrackParams) {
@@ -225,6 +267,7 @@ impl Track {
             Cv1::new(at.y, params.position),
         ]);
         self.heading = heading.map(|h| Cv1::new(wrap_angle(h), params.heading));
+        self.still = None;
         self.t = t;
         self.last_seen = Some(t);
         self.candidate = None;
@@ -241,6 +284,13 @@ impl Track {
             h.predict(dt, params.heading);
             h.x = wrap_angle(h.x);
         }
+        if let (Some(f), Some(still)) = (self.still.as_mut(), params.still_heading) {
+            let noise = Noise {
+                process: still.process,
+                ..params.heading
+            };
+            f.predict(dt, noise);
+        }
         self.t = t;
     }
 
@@ -254,9 +304,14 @@ impl Track {
         ))
     }
 
-    /// Heading predicted to time `t`, in (-pi, pi].
+    /// Heading predicted to time `t`, in (-pi, pi]: the still filter's
+    /// while the robot is not turning.
     pub fn heading(&self, t: f64) -> Option<f64> {
-        self.heading.map(|h| wrap_angle(h.ahead(t - self.t)))
+        let quick = self.heading?;
+        if let Some(f) = self.still {
+            return Some(f.x);
+        }
+        Some(wrap_angle(quick.ahead(t - self.t)))
     }
 
     /// How current the track is at time `now`.
@@ -289,6 +344,7 @@ mod tests {
                 process: 10.0,
                 measurement: 0.05,
             },
+            still_heading: None,
             max_speed: 3000.0,
             confirm: 3,
             stale_after: 0.3,
@@ -376,5 +432,65 @@ mod tests {
         assert_eq!(t.freshness(1.30, &p), Freshness::Stale);
         assert_eq!(t.freshness(3.0, &p), Freshness::Lost);
         assert_eq!(t.observe(0.5, DVec2::ZERO, None, &p), Observed::Old);
+    }
+
+    /// `frames` headings 0.04 s apart from `truth`, each with up to
+    /// `noise` rad of seeded noise; the track's error (rad) after each.
+    fn errors(p: &TrackParams, frames: u32, noise: f64, truth: impl Fn(f64) -> f64) -> Vec<f64> {
+        let mut rng = fastrand::Rng::with_seed(7);
+        let mut track = Track::default();
+        (0..frames)
+            .map(|i| {
+                let t = f64::from(i) * 0.04;
+                let seen = truth(t) + (rng.f64() * 2.0 - 1.0) * noise;
+                track.observe(t, DVec2::ZERO, Some(wrap_angle(seen)), p);
+                wrap_angle(track.heading(t).unwrap() - truth(t)).abs()
+            })
+            .collect()
+    }
+
+    fn still() -> TrackParams {
+        TrackParams {
+            still_heading: Some(StillHeading {
+                process: 0.1,
+                turning: 1.0,
+                agree: 0.1,
+            }),
+            ..params()
+        }
+    }
+
+    fn mean(v: &[f64]) -> f64 {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+
+    #[test]
+    fn a_robot_that_does_not_turn_keeps_a_steady_heading() {
+        let truth = |_| 0.7;
+        let quick = errors(&params(), 100, 0.06, truth);
+        let steady = errors(&still(), 100, 0.06, truth);
+        // After the first second, the still filter's error is a fraction of
+        // the quick one's.
+        let (q, s) = (mean(&quick[25..]), mean(&steady[25..]));
+        assert!(s < 0.5 * q, "still {s} against quick {q}");
+        assert!(s < 0.015, "{s}");
+    }
+
+    #[test]
+    fn a_spin_is_followed_as_quickly_as_without_the_still_filter() {
+        // Still for a second, a spin at 3 rad/s for a second, still again.
+        let truth = |t: f64| 3.0 * (t - 1.0).clamp(0.0, 1.0);
+        let quick = errors(&params(), 100, 0.03, truth);
+        let steady = errors(&still(), 100, 0.03, truth);
+        // During the spin, and from 0.3 s after it, the same or better.
+        for (name, range) in [("spinning", 30..50), ("after", 58..100)] {
+            let (q, s) = (mean(&quick[range.clone()]), mean(&steady[range]));
+            assert!(s <= q + 0.005, "{name}: still {s} against quick {q}");
+        }
+        assert!(
+            steady[60..].iter().all(|e| *e < 0.05),
+            "{:?}",
+            &steady[60..]
+        );
     }
 }
