@@ -3,7 +3,8 @@
 //! A [`Track`] follows one object: detections pass the jump gate (a
 //! detection implying an impossible speed is held as a candidate and only
 //! accepted once it persists), then update a constant-velocity Kalman filter
-//! for position (and one for heading, with wrap-around). Between detections
+//! for position (and one for heading, with wrap-around, beside a second one
+//! for a robot that is not turning: [`StillHeading`]). Between detections
 //! the state is predicted; it is marked stale, then lost, when detections
 //! stop. Times are seconds on the bevy `Time` clock.
 
