@@ -87,6 +87,13 @@ impl Cv1 {
         self.p = [(1.0 - kx) * pp, (1.0 - kx) * pv, vv - kv * pv];
     }
 
+    /// Correct an angle filter with the measured angle `angle`: the
+    /// innovation and the state wrapped into (-pi, pi].
+    pub fn correct_angle(&mut self, angle: f64, noise: Noise) {
+        self.correct(wrap_angle(angle - self.x), noise);
+        self.x = wrap_angle(self.x);
+    }
+
     /// The state `dt` seconds ahead, without changing the filter.
     pub fn ahead(&self, dt: f64) -> f64 {
         self.x + self.v * dt.max(0.0)
@@ -232,10 +239,7 @@ impl Track {
         }
         if let Some(h) = heading {
             match self.heading.as_mut() {
-                Some(f) => {
-                    f.correct(wrap_angle(h - f.x), params.heading);
-                    f.x = wrap_angle(f.x);
-                }
+                Some(f) => f.correct_angle(h, params.heading),
                 None => self.heading = Some(Cv1::new(h, params.heading)),
             }
             self.still_heading(h, params);
@@ -253,8 +257,7 @@ impl Track {
         let turning = quick.v.abs() > still.turning;
         match self.still.as_mut() {
             Some(f) if !turning && wrap_angle(f.x - quick.x).abs() <= still.agree => {
-                f.correct(wrap_angle(h - f.x), params.heading);
-                f.x = wrap_angle(f.x);
+                f.correct_angle(h, params.heading);
                 // No turn expected: its rate stays nil.
                 f.v = 0.0;
             }
