@@ -96,6 +96,24 @@ pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     p.distance(a + ab * t)
 }
 
+/// The sideways move, mm to the robot's right, that takes a robot away
+/// from a ball `ahead` mm in front of its centre and `right` mm to its
+/// right until the ball is `reach` mm from its centre: never towards the
+/// ball (which would push it along), and at least `least` mm.
+pub fn step_away(ahead: f64, right: f64, reach: f64, least: f64) -> f64 {
+    let away = if right > 0.0 { -1.0 } else { 1.0 };
+    let needed = (reach * reach - ahead * ahead).max(0.0).sqrt();
+    away * (needed - right.abs()).max(least)
+}
+
+/// Whether a ball sent from `from` along `dir` crosses our goal line (at
+/// `goal.x`, our goal at -x in the team frame) within `half` mm of the
+/// goal's centre.
+pub fn ray_enters_our_goal(from: DVec2, dir: DVec2, goal: DVec2, half: f64) -> bool {
+    let to_line = goal.x - from.x;
+    dir.x < -1e-9 && to_line < 0.0 && (from.y + dir.y * to_line / dir.x - goal.y).abs() <= half
+}
+
 /// After an overshoot: the sideways move back towards the same point.
 pub fn strait_towards(robot: DVec2, heading: f64, point: DVec2) -> f64 {
     (point - robot).dot(right_of(heading))
@@ -285,6 +303,63 @@ pub fn clear_run(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_step_away_goes_away_from_the_ball_and_out_of_reach() {
+        // A ball 100 mm ahead and 150 mm to the right: step left until it
+        // is 310 mm from the centre.
+        let step = step_away(100.0, 150.0, 310.0, 40.0);
+        assert!(step < 0.0, "{step}");
+        assert!((DVec2::new(100.0, 150.0 - step).length() - 310.0).abs() < 1e-9);
+        // To the left, the other way; out of reach already, the least step.
+        assert!(step_away(100.0, -150.0, 310.0, 40.0) > 0.0);
+        assert_eq!(step_away(0.0, -400.0, 310.0, 40.0), 40.0);
+        assert_eq!(step_away(0.0, -400.0, 310.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn a_ray_enters_our_goal_only_between_its_posts_and_going_goalwards() {
+        let goal = DVec2::new(-1455.0, 0.0);
+        // Straight at it, and at a post from 1 m out.
+        assert!(ray_enters_our_goal(
+            DVec2::new(-400.0, 0.0),
+            DVec2::NEG_X,
+            goal,
+            325.0
+        ));
+        assert!(ray_enters_our_goal(
+            DVec2::new(-455.0, 0.0),
+            DVec2::new(-1000.0, 320.0),
+            goal,
+            325.0
+        ));
+        // Wide of the post, away from the goal, along the line.
+        assert!(!ray_enters_our_goal(
+            DVec2::new(-455.0, 0.0),
+            DVec2::new(-1000.0, 330.0),
+            goal,
+            325.0
+        ));
+        assert!(!ray_enters_our_goal(
+            DVec2::new(-1400.0, 0.0),
+            DVec2::X,
+            goal,
+            325.0
+        ));
+        assert!(!ray_enters_our_goal(
+            DVec2::new(-1400.0, 0.0),
+            DVec2::Y,
+            goal,
+            325.0
+        ));
+        // A ball already behind the line is not sent in again.
+        assert!(!ray_enters_our_goal(
+            DVec2::new(-1500.0, 0.0),
+            DVec2::NEG_X,
+            goal,
+            325.0
+        ));
+    }
     use std::f64::consts::{FRAC_PI_2, PI};
 
     fn v(x: f64, y: f64) -> DVec2 {

@@ -11,12 +11,20 @@
 //! directions. So before a decision's instructions are recorded and sent,
 //! [`clear_turns`] follows them from the robot's pose, the ball taken where
 //! it is now and checked against the robot's outline every 2 degrees of
-//! each turn; a turn that would meet the ball and push it towards our
-//! goal's centre is sent the long way round instead (an MV with such a
-//! turn is taken apart into SPIN, STRAIT, SPIN for it). The long way takes
-//! longer, so the decision's delay grows to cover it. The check works on
-//! instructions, not on actions, so every action, and any added from
-//! outside, gets it.
+//! each turn; a turn that would meet the ball and bat it into our goal
+//! (along the arm's motion, give or take 15 degrees for a glancing
+//! contact, across our goal line between the posts) is sent the long way
+//! round instead (an MV with such a turn is taken apart into SPIN, STRAIT,
+//! SPIN for it). On our goal line both ways can bat it in; then the robot
+//! first steps sideways away from the ball, out of reach of its own turn,
+//! and turns there. The long way and the step take longer, so the
+//! decision's delay grows to cover them. The check works on instructions,
+//! not on actions, so every action, and any added from outside, gets it.
+//!
+//! Until issue 15's seventh pass the test was "towards our goal's centre"
+//! (any push with a part towards it): that sent balls wide of a post the
+//! long way for nothing, and let a ball on the goal line, batted along
+//! it, count as safe when its slant took it in.
 //!
 //! Only a ball within `turn_sweep` of the robot and in our half is
 //! checked (one batted towards our goal from their half is no danger); a
@@ -29,9 +37,9 @@ use glam::DVec2;
 
 use super::actions::spin;
 use super::decision::{Decided, DecisionClock};
-use super::geometry::{right_of, unit};
+use super::geometry::{ray_enters_our_goal, right_of, step_away, unit};
 use super::reload::ActivePlan;
-use super::situation::Situation;
+use super::situation::{GoalFacts, Situation};
 use crate::protocol::Instruction;
 use crab_firmware::command::mv_parts;
 
@@ -78,6 +86,61 @@ fn turn_of(arcmin: i16) -> f64 {
     -(f64::from(arcmin) / 60.0).to_radians()
 }
 
+/// How far the radius from the robot's centre reaches when it turns: the
+/// farthest point of its outline, and the ball's reach, mm.
+fn turn_reach(open: bool) -> f64 {
+    let closed = -((HALF - 10.0) / ARM).asin();
+    let angle = if open { ARM_OPEN } else { closed };
+    let tip = DVec2::new(HALF + angle.cos() * ARM, HALF + angle.sin() * ARM);
+    tip.length().max(HALF * std::f64::consts::SQRT_2) + BALL_REACH
+}
+
+/// How far to either side of the arm's motion a batted ball may go,
+/// radians: an arm's corner meets the ball at a slant, not on its tangent.
+const PUSH_SPREAD: f64 = 0.26;
+
+/// The ball's radius, mm: it is in once its centre is within the mouth
+/// widened by it.
+const BALL_RADIUS: f64 = 25.0;
+
+/// Whether a ball batted from `ball` along `push` may go into our goal
+/// (`goal`): the push, or the push turned by [`PUSH_SPREAD`] either way,
+/// crosses our goal line between the posts.
+fn into_our_goal(ball: DVec2, push: DVec2, goal: &GoalFacts) -> bool {
+    let half = goal.mouth / 2.0 + BALL_RADIUS;
+    [-PUSH_SPREAD, 0.0, PUSH_SPREAD].into_iter().any(|a| {
+        let dir = DVec2::from_angle(a).rotate(push);
+        ray_enters_our_goal(ball, dir, goal.centre, half)
+    })
+}
+
+/// The sideways move, mm to the right, that takes the robot at `at`
+/// facing `heading` far enough from the ball that no turn there sweeps it,
+/// moving away from the ball; `None` when that move would meet the ball on
+/// the way (a ball between the arms) or is longer than the reach itself.
+fn step_clear(at: DVec2, heading: f64, ball: DVec2, open: bool) -> Option<f64> {
+    let d = ball - at;
+    // In the robot's frame: x ahead, y to its left.
+    let (ahead, left) = (d.dot(unit(heading)), -d.dot(right_of(heading)));
+    let reach = turn_reach(open);
+    let step = step_away(ahead, -left, reach + 10.0, 0.0);
+    let meets = (0..=20).any(|k| {
+        let moved = step * f64::from(k) / 20.0;
+        touches(DVec2::new(ahead, left + moved), open)
+    });
+    (step.abs() > 1.0 && step.abs() <= reach && !meets).then_some(step)
+}
+
+/// What to do instead of a turn that would bat the ball into our goal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fix {
+    /// Turn the other way round, by this much (counter-clockwise radians).
+    Long(f64),
+    /// Both ways would: first step this far to the right (mm) clear of
+    /// the ball, then turn.
+    StepFirst(f64),
+}
+
 /// Where a turn first meets the ball: the direction it pushes the ball
 /// (the arm's motion at the ball), or `None` when it never meets it.
 fn push_of(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> Option<DVec2> {
@@ -89,25 +152,32 @@ fn push_of(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> Optio
 
 /// `instructions` from a robot at `at` facing `heading` with the ball at
 /// `ball` (only a ball within `sweep` is checked, against the outline with
-/// grabbers `open` or not), with every turn that would bat the ball
-/// towards `home` (our goal's centre) sent the long way round; `None` when
-/// no turn needs it.
+/// grabbers `open` or not), with every turn that would bat the ball into
+/// `goal` (ours) sent the long way round, or, when that would too, made
+/// after a sideways step clear of the ball; `None` when no turn needs it.
 pub fn clear_turns(
     at: DVec2,
     heading: f64,
     ball: DVec2,
     sweep: f64,
-    home: DVec2,
+    goal: &GoalFacts,
     open: bool,
     instructions: &[Instruction],
 ) -> Option<Vec<Instruction>> {
     use std::f64::consts::TAU;
-    // The turn to make instead, when this one bats the ball goalwards.
+    // What to do instead, when this turn bats the ball goalwards.
     let instead = |p: DVec2, h: f64, turn: f64| {
-        let goalwards =
-            |t: f64| push_of(p, h, ball, t, open).is_some_and(|push| push.dot(home - ball) > 0.0);
-        (turn != 0.0 && p.distance(ball) < sweep && goalwards(turn))
-            .then(|| turn - TAU * turn.signum())
+        let goalwards = |t: f64| {
+            push_of(p, h, ball, t, open).is_some_and(|push| into_our_goal(ball, push, goal))
+        };
+        if turn == 0.0 || p.distance(ball) >= sweep || !goalwards(turn) {
+            return None;
+        }
+        let long = turn - TAU * turn.signum();
+        if !goalwards(long) {
+            return Some(Fix::Long(long));
+        }
+        step_clear(p, h, ball, open).map(Fix::StepFirst)
     };
     let (mut at, mut heading) = (at, heading);
     let mut changed = false;
@@ -115,10 +185,17 @@ pub fn clear_turns(
     for &i in instructions {
         match i {
             Instruction::Spin(a) => match instead(at, heading, turn_of(a)) {
-                Some(long) => {
+                Some(Fix::Long(long)) => {
                     changed = true;
                     heading += long;
                     out.push(spin(long));
+                }
+                Some(Fix::StepFirst(step)) => {
+                    changed = true;
+                    at += right_of(heading) * step;
+                    out.push(Instruction::Strait(step.round() as i16));
+                    heading += turn_of(a);
+                    out.push(i);
                 }
                 None => {
                     heading += turn_of(a);
@@ -130,21 +207,41 @@ pub fn clear_turns(
                 out.push(i);
             }
             Instruction::Mv { from, to } => {
-                let (first, signed, last) = mv_parts(from, to);
-                let end = at + right_of(heading + first) * signed;
+                let (mut first, signed, mut last) = mv_parts(from, to);
                 let new_first = instead(at, heading, first);
-                let new_last = instead(end, heading + first, last);
-                if new_first.is_none() && new_last.is_none() {
-                    out.push(i);
-                } else {
-                    changed = true;
-                    let (first, last) = (new_first.unwrap_or(first), new_last.unwrap_or(last));
-                    out.extend((first.abs() > 1e-3).then(|| spin(first)));
-                    out.push(Instruction::Strait(signed.round() as i16));
-                    out.extend((last.abs() > 1e-3).then(|| spin(last)));
+                if new_first.is_none() {
+                    let end = at + right_of(heading + first) * signed;
+                    if instead(end, heading + first, last).is_none() {
+                        out.push(i);
+                        at = end;
+                        heading += first + last;
+                        continue;
+                    }
                 }
-                at = end;
-                heading += first + last;
+                // Taken apart, each turn judged where it is made.
+                changed = true;
+                match new_first {
+                    Some(Fix::Long(long)) => first = long,
+                    Some(Fix::StepFirst(step)) => {
+                        at += right_of(heading) * step;
+                        out.push(Instruction::Strait(step.round() as i16));
+                    }
+                    None => {}
+                }
+                out.extend((first.abs() > 1e-3).then(|| spin(first)));
+                heading += first;
+                at += right_of(heading) * signed;
+                out.push(Instruction::Strait(signed.round() as i16));
+                match instead(at, heading, last) {
+                    Some(Fix::Long(long)) => last = long,
+                    Some(Fix::StepFirst(step)) => {
+                        at += right_of(heading) * step;
+                        out.push(Instruction::Strait(step.round() as i16));
+                    }
+                    None => {}
+                }
+                out.extend((last.abs() > 1e-3).then(|| spin(last)));
+                heading += last;
             }
             _ => out.push(i),
         }
@@ -180,7 +277,7 @@ pub fn clear_turns_of_orders(
             me.heading,
             ball.at,
             sweep,
-            s.our_goal.centre,
+            &s.our_goal,
             s.grabbers_open,
             &order.instructions,
         ) else {
@@ -206,7 +303,10 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     const SWEEP: f64 = 300.0;
-    const HOME: DVec2 = DVec2::new(-1500.0, 0.0);
+    const HOME: GoalFacts = GoalFacts {
+        centre: DVec2::new(-1500.0, 0.0),
+        mouth: 650.0,
+    };
 
     fn pose(x: i16, y: i16, deg: f64) -> AbiPose {
         AbiPose {
@@ -233,7 +333,7 @@ mod tests {
             0.0,
             ball,
             SWEEP,
-            HOME,
+            &HOME,
             true,
             &[spin(FRAC_PI_2)],
         )
@@ -249,19 +349,58 @@ mod tests {
         );
         // Our goal on the other side: the short way is the one that bats
         // it away, and it is kept.
-        let east = DVec2::new(1500.0, 0.0);
+        let east = GoalFacts {
+            centre: DVec2::new(1500.0, 0.0),
+            mouth: 650.0,
+        };
         assert_eq!(
             clear_turns(
                 DVec2::ZERO,
                 0.0,
                 ball,
                 SWEEP,
-                east,
+                &east,
                 true,
                 &[spin(FRAC_PI_2)]
             ),
             None
         );
+    }
+
+    #[test]
+    fn a_ball_batted_wide_of_our_posts_is_no_danger() {
+        // Facing +x, the ball 200 mm to the left, 800 mm off the centre
+        // line: a left turn bats it towards -x, but wide of the post.
+        let (at, ball) = (DVec2::new(-1000.0, 600.0), DVec2::new(-1000.0, 800.0));
+        assert!(turn_sweeps(at, 0.0, ball, FRAC_PI_2, true));
+        assert_eq!(
+            clear_turns(at, 0.0, ball, SWEEP, &HOME, true, &[spin(FRAC_PI_2)]),
+            None
+        );
+        // Level with the goal instead, the same turn would bat it in.
+        let (at, ball) = (DVec2::new(-1000.0, -200.0), DVec2::ZERO.with_x(-1000.0));
+        assert!(clear_turns(at, 0.0, ball, SWEEP, &HOME, true, &[spin(FRAC_PI_2)]).is_some());
+    }
+
+    #[test]
+    fn a_ball_that_either_turn_would_bat_in_is_stepped_away_from_first() {
+        // The ball on our goal line, 150 mm behind the robot's left side
+        // (the robot faces up the line): a turn either way swings a corner
+        // into it and bats it along the line, into the mouth.
+        let (at, heading) = (DVec2::new(-1310.0, 0.0), FRAC_PI_2);
+        let ball = DVec2::new(-1460.0, 0.0);
+        let order = [spin(FRAC_PI_2)];
+        let out = clear_turns(at, heading, ball, SWEEP, &HOME, true, &order).expect("changed");
+        // A step to the right (+x, away from the ball and the line), then
+        // the same turn, which no longer meets the ball.
+        let Instruction::Strait(step) = out[0] else {
+            panic!("{out:?}")
+        };
+        assert!((150..=200).contains(&step), "{step}");
+        assert_eq!(out[1..], order);
+        let from = at + DVec2::X * f64::from(step);
+        assert!(!turn_sweeps(from, heading, ball, FRAC_PI_2, true));
+        assert!(!turn_sweeps(from, heading, ball, -FRAC_PI_2, true));
     }
 
     #[test]
@@ -271,7 +410,7 @@ mod tests {
         let ahead = DVec2::new(200.0, 0.0);
         assert!(!turn_sweeps(DVec2::ZERO, 0.0, ahead, 0.35, true));
         assert_eq!(
-            clear_turns(DVec2::ZERO, 0.0, ahead, SWEEP, HOME, true, &[spin(0.35)]),
+            clear_turns(DVec2::ZERO, 0.0, ahead, SWEEP, &HOME, true, &[spin(0.35)]),
             None
         );
         // ... but a half turn swings an arm through it.
@@ -279,7 +418,15 @@ mod tests {
         // Farther than the sweep: never checked.
         let far = DVec2::new(0.0, 400.0);
         assert_eq!(
-            clear_turns(DVec2::ZERO, 0.0, far, SWEEP, HOME, true, &[spin(FRAC_PI_2)]),
+            clear_turns(
+                DVec2::ZERO,
+                0.0,
+                far,
+                SWEEP,
+                &HOME,
+                true,
+                &[spin(FRAC_PI_2)]
+            ),
             None
         );
         // Closed arms reach ahead, not out: a ball 260 mm off at the side
@@ -296,7 +443,7 @@ mod tests {
         // towards -x. From the start it is 500 mm away.
         let ball = DVec2::new(0.0, -500.0);
         let order = [Instruction::Strait(300), spin(-FRAC_PI_2)];
-        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, HOME, true, &order).expect("changed");
+        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, &HOME, true, &order).expect("changed");
         assert_eq!(out[0], Instruction::Strait(300));
         assert!((turn(&out[1]) - 3.0 * FRAC_PI_2).abs() < 1e-3, "{out:?}");
     }
@@ -313,14 +460,14 @@ mod tests {
         let end = DVec2::new(0.0, -300.0);
         let ball =
             end + DVec2::new((-100f64).to_radians().cos(), (-100f64).to_radians().sin()) * 200.0;
-        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, HOME, true, &order).expect("changed");
+        let out = clear_turns(DVec2::ZERO, 0.0, ball, SWEEP, &HOME, true, &order).expect("changed");
         assert_eq!(out[0], Instruction::Strait(300));
         assert!((turn(&out[1]) - 3.0 * FRAC_PI_2).abs() < 1e-3, "{out:?}");
         assert_eq!(out.len(), 2);
         // With the ball far from both ends it goes as it is.
         let far = DVec2::new(800.0, 800.0);
         assert_eq!(
-            clear_turns(DVec2::ZERO, 0.0, far, SWEEP, HOME, true, &order),
+            clear_turns(DVec2::ZERO, 0.0, far, SWEEP, &HOME, true, &order),
             None
         );
     }
