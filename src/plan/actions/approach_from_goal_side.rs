@@ -2,15 +2,23 @@
 
 use glam::DVec2;
 
-use super::motion::{around_ball, go_to_pose, slide_in};
-use super::move_to_catch_point::{SLOW_DISTANCE_ARG, SLOW_SPEED_ARG};
-use super::{Action, Args, CATCH_DISTANCE_ARG, Memory, Order, Situation, Timing};
+use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, around_ball, go_to_pose, slide_in};
+use super::move_to_catch_point::{
+    SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, TURN_SWEEP, clear_step, sideways,
+};
+use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
+use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::ActionDef;
+use crab_firmware::command::mv_parts;
 
 /// For a ball near our goal: the catch-point on the line from the ball to
 /// our goal's centre, facing out, so a grab or a touch sends the ball away
 /// from our goal. When the way there passes the ball, the robot first goes
 /// round it on its own side, so its sideways sweep never pushes the ball.
+/// Nor does it turn with the ball within the open arms' sweep, where a
+/// turn either way can bat a ball on our goal line in: it steps sideways
+/// away from the ball first, as `MoveToCatchPoint` does (unless a wall
+/// leaves no room for the step).
 pub struct ApproachFromGoalSide;
 
 const CATCH_DISTANCE: usize = 0;
@@ -45,21 +53,47 @@ impl Action for ApproachFromGoalSide {
             -1.0
         };
         let staging = point - right * super::motion::STAGING * side;
-        if let Some(waypoint) = around_ball(s.me.at, staging, ball) {
-            let waypoint = DVec2::new(waypoint.x.max(line), waypoint.y);
-            memory.target = Some(waypoint);
-            return go_to_pose(s, waypoint, face, timing);
+        let (target, order) = match around_ball(s.me.at, staging, ball) {
+            Some(waypoint) => {
+                let waypoint = DVec2::new(waypoint.x.max(line), waypoint.y);
+                (waypoint, go_to_pose(s, waypoint, face, timing))
+            }
+            None => (
+                point,
+                slide_in(
+                    s,
+                    point,
+                    face,
+                    args[SLOW_DISTANCE],
+                    args[SLOW_SPEED],
+                    timing,
+                ),
+            ),
+        };
+        let d = ball - s.me.at;
+        if d.length() < TURN_SWEEP && starts_with_turn(&order) {
+            let h = s.me.heading;
+            let mm = clear_step(s, d.dot(unit(h)), d.dot(right_of(h)));
+            // A wall in the way leaves only the turn.
+            if mm.abs() >= SMALLEST_MOVE {
+                return sideways(s, mm, timing, memory);
+            }
         }
-        memory.target = Some(point);
-        slide_in(
-            s,
-            point,
-            face,
-            args[SLOW_DISTANCE],
-            args[SLOW_SPEED],
-            timing,
-        )
+        memory.target = Some(target);
+        order
     }
+}
+
+/// Whether the order's first motion is a turn worth sending (a SPIN, or
+/// an MV's first turn).
+fn starts_with_turn(order: &Order) -> bool {
+    let turn = order.instructions.iter().find_map(|i| match *i {
+        Instruction::Spin(a) | Instruction::HoldSpin(a) => Some(f64::from(a) / 60.0),
+        Instruction::Mv { from, to } => Some(mv_parts(from, to).0.to_degrees()),
+        Instruction::Strait(_) | Instruction::Arc { .. } => Some(0.0),
+        _ => None,
+    });
+    turn.is_some_and(|degrees| degrees.abs().to_radians() >= SMALLEST_TURN)
 }
 
 #[cfg(test)]
@@ -80,6 +114,27 @@ mod tests {
         let t = m.target.expect("target");
         assert!(t.x < ball.x, "goal side: {t}");
         assert!((t.distance(ball) - 150.0).abs() < 1.0);
+    }
+
+    #[test]
+    fn no_turn_with_the_ball_within_the_arms_sweep_it_steps_away_first() {
+        // The ball on our goal line 200 mm to the robot's left, the robot
+        // facing up the pitch: reaching the goal side needs a turn, which
+        // would swing an arm through the ball. It slides right first.
+        let ball = DVec2::new(-1430.0, 100.0);
+        let s = situation(DVec2::new(-1230.0, 100.0), 90.0, Some(ball));
+        let mut m = memory();
+        let order = ApproachFromGoalSide::act(&s, &ARGS, &timing(), &mut m);
+        let [Instruction::Strait(mm)] = order.instructions[..] else {
+            panic!("{:?}", order.instructions)
+        };
+        // Facing +y, right is +x: away from the ball, out of the sweep.
+        assert!(mm > 0, "{mm}");
+        assert!(f64::from(mm) + 200.0 >= TURN_SWEEP - 1.0, "{mm}");
+        // Out of the sweep, the same robot turns and goes on.
+        let s = situation(DVec2::new(-1100.0, 100.0), 90.0, Some(ball));
+        let order = ApproachFromGoalSide::act(&s, &ARGS, &timing(), &mut m);
+        assert!(starts_with_turn(&order), "{:?}", order.instructions);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
 use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
-use crate::plan::geometry::{best_catch, catch_points, clear_run};
+use crate::plan::geometry::{best_catch, catch_points, clear_run, step_away};
 
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
@@ -68,7 +68,7 @@ fn step_off_wall(s: &Situation) -> Option<f64> {
 
 /// A sideways move of `mm`, watched by replanning as the target;
 /// grabbers opened first when closed.
-fn sideways(s: &Situation, mm: f64, timing: &Timing, memory: &mut Memory) -> Order {
+pub fn sideways(s: &Situation, mm: f64, timing: &Timing, memory: &mut Memory) -> Order {
     memory.target = Some(s.me.at + right_of(s.me.heading) * mm);
     opening_first(s, super::moving(mm, timing), timing)
 }
@@ -76,10 +76,17 @@ fn sideways(s: &Situation, mm: f64, timing: &Timing, memory: &mut Memory) -> Ord
 /// How far from the robot's centre a turn sweeps with its grabbers open,
 /// with the ball's radius and a margin, mm (the open arms' tips are about
 /// 270 mm out).
-const TURN_SWEEP: f64 = 310.0;
+pub const TURN_SWEEP: f64 = 310.0;
 
-/// A sideways step away from the ball (never towards it, which pushes it
-/// along) until it is [`TURN_SWEEP`] away, so the next turn clears it.
+/// The sideways step, mm to the right, away from a ball `ahead` mm in
+/// front and `lateral` mm to the right (never towards it, which pushes it
+/// along) until it is [`TURN_SWEEP`] away, so the next turn clears it;
+/// shortened to keep off the walls.
+pub fn clear_step(s: &Situation, ahead: f64, lateral: f64) -> f64 {
+    keep_off_walls(s, step_away(ahead, lateral, TURN_SWEEP, SMALLEST_STEP))
+}
+
+/// The order for [`clear_step`].
 fn step_clear(
     s: &Situation,
     ahead: f64,
@@ -87,10 +94,7 @@ fn step_clear(
     timing: &Timing,
     memory: &mut Memory,
 ) -> Order {
-    let away = if lateral > 0.0 { -1.0 } else { 1.0 };
-    let needed = (TURN_SWEEP * TURN_SWEEP - ahead * ahead).max(0.0).sqrt();
-    let mm = keep_off_walls(s, away * (needed - lateral.abs()).max(SMALLEST_STEP));
-    sideways(s, mm, timing, memory)
+    sideways(s, clear_step(s, ahead, lateral), timing, memory)
 }
 
 /// The shortest step [`step_clear`] takes, mm.
