@@ -105,9 +105,15 @@ fn assess_writes_each_robots_situation_from_detections() {
         DVec2::new(pitch.spec.length / 2.0, 0.0)
     );
     assert_eq!(s.our_goal.mouth, pitch.spec.goal_mouth);
-    // The defending point for a still ball: on the 500 mm semicircle, on
-    // the line from our goal to the ball, clamped to 20 degrees.
-    assert!(((s.defend_point - s.our_goal.centre).length() - 500.0).abs() < 1e-6);
+    // The defending point for a still ball: on the plan's semicircle
+    // (`defend_radius`), on the line from our goal to the ball, clamped
+    // to 20 degrees.
+    let radius = game().params["defend_radius"].1;
+    assert!(
+        ((s.defend_point - s.our_goal.centre).length() - radius).abs() < 1e-6,
+        "{} from our goal, not {radius}",
+        (s.defend_point - s.our_goal.centre).length()
+    );
 }
 
 /// A scene for one defender, the ball and an opponent, blue on the left
