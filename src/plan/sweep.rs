@@ -141,6 +141,31 @@ enum Fix {
     StepFirst(f64),
 }
 
+/// Appends `turn` from the pose (`at`, `heading`) as `fix` says (the long
+/// way round, or after a step clear; as it is with no fix), and moves the
+/// pose on.
+fn push_turn(
+    fix: Option<Fix>,
+    turn: f64,
+    at: &mut DVec2,
+    heading: &mut f64,
+    out: &mut Vec<Instruction>,
+) {
+    let turn = match fix {
+        Some(Fix::Long(long)) => long,
+        Some(Fix::StepFirst(step)) => {
+            *at += right_of(*heading) * step;
+            out.push(Instruction::Strait(step.round() as i16));
+            turn
+        }
+        None => turn,
+    };
+    if turn.abs() > 1e-3 {
+        out.push(spin(turn));
+    }
+    *heading += turn;
+}
+
 /// Where a turn first meets the ball: the direction it pushes the ball
 /// (the arm's motion at the ball), or `None` when it never meets it.
 fn push_of(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> Option<DVec2> {
@@ -185,21 +210,13 @@ pub fn clear_turns(
     for &i in instructions {
         match i {
             Instruction::Spin(a) => match instead(at, heading, turn_of(a)) {
-                Some(Fix::Long(long)) => {
-                    changed = true;
-                    heading += long;
-                    out.push(spin(long));
-                }
-                Some(Fix::StepFirst(step)) => {
-                    changed = true;
-                    at += right_of(heading) * step;
-                    out.push(Instruction::Strait(step.round() as i16));
-                    heading += turn_of(a);
-                    out.push(i);
-                }
                 None => {
                     heading += turn_of(a);
                     out.push(i);
+                }
+                fix => {
+                    changed = true;
+                    push_turn(fix, turn_of(a), &mut at, &mut heading, &mut out);
                 }
             },
             Instruction::Strait(d) | Instruction::Arc { distance: d, .. } => {
@@ -207,7 +224,7 @@ pub fn clear_turns(
                 out.push(i);
             }
             Instruction::Mv { from, to } => {
-                let (mut first, signed, mut last) = mv_parts(from, to);
+                let (first, signed, last) = mv_parts(from, to);
                 let new_first = instead(at, heading, first);
                 if new_first.is_none() {
                     let end = at + right_of(heading + first) * signed;
@@ -220,28 +237,11 @@ pub fn clear_turns(
                 }
                 // Taken apart, each turn judged where it is made.
                 changed = true;
-                match new_first {
-                    Some(Fix::Long(long)) => first = long,
-                    Some(Fix::StepFirst(step)) => {
-                        at += right_of(heading) * step;
-                        out.push(Instruction::Strait(step.round() as i16));
-                    }
-                    None => {}
-                }
-                out.extend((first.abs() > 1e-3).then(|| spin(first)));
-                heading += first;
+                push_turn(new_first, first, &mut at, &mut heading, &mut out);
                 at += right_of(heading) * signed;
                 out.push(Instruction::Strait(signed.round() as i16));
-                match instead(at, heading, last) {
-                    Some(Fix::Long(long)) => last = long,
-                    Some(Fix::StepFirst(step)) => {
-                        at += right_of(heading) * step;
-                        out.push(Instruction::Strait(step.round() as i16));
-                    }
-                    None => {}
-                }
-                out.extend((last.abs() > 1e-3).then(|| spin(last)));
-                heading += last;
+                let new_last = instead(at, heading, last);
+                push_turn(new_last, last, &mut at, &mut heading, &mut out);
             }
             _ => out.push(i),
         }
