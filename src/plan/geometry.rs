@@ -110,8 +110,15 @@ pub fn step_away(ahead: f64, right: f64, reach: f64, least: f64) -> f64 {
 /// `goal.x`, our goal at -x in the team frame) within `half` mm of the
 /// goal's centre.
 pub fn ray_enters_our_goal(from: DVec2, dir: DVec2, goal: DVec2, half: f64) -> bool {
-    let to_line = goal.x - from.x;
-    dir.x < -1e-9 && to_line < 0.0 && (from.y + dir.y * to_line / dir.x - goal.y).abs() <= half
+    our_line_crossing(from, dir, goal.x).is_some_and(|y| (y - goal.y).abs() <= half)
+}
+
+/// Where a line from `from` along `dir` crosses our goal line `x = line`
+/// (our goal at -x): its y, or `None` when it is not heading there from
+/// in front of the line.
+pub fn our_line_crossing(from: DVec2, dir: DVec2, line: f64) -> Option<f64> {
+    let to_line = line - from.x;
+    (dir.x < 0.0 && to_line < 0.0).then(|| from.y + dir.y * to_line / dir.x)
 }
 
 /// After an overshoot: the sideways move back towards the same point.

@@ -226,9 +226,11 @@ impl Situation {
     /// towards it.
     pub fn ball_crossing(&self) -> Option<f64> {
         let b = self.ball?;
-        let to_line = self.our_goal.centre.x - b.at.x;
-        (b.velocity.x < -1.0 && to_line < 0.0)
-            .then(|| b.at.y + b.velocity.y * to_line / b.velocity.x)
+        // A ball moving goalwards at 1 mm/s or more.
+        if b.velocity.x >= -1.0 {
+            return None;
+        }
+        geometry::our_line_crossing(b.at, b.velocity, self.our_goal.centre.x)
     }
 
     /// Where the ball is, or their goal when it is not seen.

@@ -35,7 +35,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use super::actions::spin;
+use super::actions::{spin, turn_of};
 use super::decision::{Decided, DecisionClock};
 use super::geometry::{ray_enters_our_goal, right_of, step_away, unit};
 use super::reload::ActivePlan;
@@ -54,14 +54,23 @@ const ARM_OPEN: f64 = 1.66;
 /// The ball's radius and a margin for the camera's error, mm.
 const BALL_REACH: f64 = 25.0 + 10.0;
 
+/// The arms' angle from forward, radians: open, or closed with the tips
+/// 10 mm either side of the centre line.
+fn arm_angle(open: bool) -> f64 {
+    if open {
+        ARM_OPEN
+    } else {
+        -((HALF - 10.0) / ARM).asin()
+    }
+}
+
 /// Whether a ball centred at `b` (robot frame) touches the outline.
 fn touches(b: DVec2, open: bool) -> bool {
     let r = BALL_REACH;
     if b.x.abs() <= HALF + r && b.y.abs() <= HALF + r {
         return true;
     }
-    let closed = -((HALF - 10.0) / ARM).asin();
-    let angle = if open { ARM_OPEN } else { closed };
+    let angle = arm_angle(open);
     [1.0, -1.0].into_iter().any(|side: f64| {
         let base = DVec2::new(HALF, side * HALF);
         let tip = base + DVec2::new(angle.cos(), side * angle.sin()) * ARM;
@@ -81,16 +90,10 @@ pub fn turn_sweeps(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) 
     })
 }
 
-/// A turn, counter-clockwise radians, from ABI arc-minutes (clockwise).
-fn turn_of(arcmin: i16) -> f64 {
-    -(f64::from(arcmin) / 60.0).to_radians()
-}
-
 /// How far the radius from the robot's centre reaches when it turns: the
 /// farthest point of its outline, and the ball's reach, mm.
 fn turn_reach(open: bool) -> f64 {
-    let closed = -((HALF - 10.0) / ARM).asin();
-    let angle = if open { ARM_OPEN } else { closed };
+    let angle = arm_angle(open);
     let tip = DVec2::new(HALF + angle.cos() * ARM, HALF + angle.sin() * ARM);
     tip.length().max(HALF * std::f64::consts::SQRT_2) + BALL_REACH
 }

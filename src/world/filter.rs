@@ -312,10 +312,10 @@ impl Track {
     /// while the robot is not turning.
     pub fn heading(&self, t: f64) -> Option<f64> {
         let quick = self.heading?;
-        if let Some(f) = self.still {
-            return Some(f.x);
-        }
-        Some(wrap_angle(quick.ahead(t - self.t)))
+        Some(match self.still {
+            Some(still) => still.x,
+            None => wrap_angle(quick.ahead(t - self.t)),
+        })
     }
 
     /// How current the track is at time `now`.

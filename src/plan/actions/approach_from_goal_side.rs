@@ -6,7 +6,9 @@ use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, around_ball, go_to_pose, slide
 use super::move_to_catch_point::{
     SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, TURN_SWEEP, clear_step, sideways,
 };
-use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
+use super::{
+    Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, turn_of,
+};
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::ActionDef;
 use crab_firmware::command::mv_parts;
@@ -88,12 +90,12 @@ impl Action for ApproachFromGoalSide {
 /// an MV's first turn).
 fn starts_with_turn(order: &Order) -> bool {
     let turn = order.instructions.iter().find_map(|i| match *i {
-        Instruction::Spin(a) | Instruction::HoldSpin(a) => Some(f64::from(a) / 60.0),
-        Instruction::Mv { from, to } => Some(mv_parts(from, to).0.to_degrees()),
+        Instruction::Spin(a) | Instruction::HoldSpin(a) => Some(turn_of(a)),
+        Instruction::Mv { from, to } => Some(mv_parts(from, to).0),
         Instruction::Strait(_) | Instruction::Arc { .. } => Some(0.0),
         _ => None,
     });
-    turn.is_some_and(|degrees| degrees.abs().to_radians() >= SMALLEST_TURN)
+    turn.is_some_and(|t| t.abs() >= SMALLEST_TURN)
 }
 
 #[cfg(test)]

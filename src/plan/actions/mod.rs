@@ -181,6 +181,12 @@ pub fn spin(turn: f64) -> Instruction {
     Instruction::Spin((-turn.to_degrees() * 60.0).round().clamp(-32768.0, 32767.0) as i16)
 }
 
+/// The team-frame turn (counter-clockwise radians) of ABI clockwise
+/// arc-minutes: the inverse of [`spin`].
+pub fn turn_of(arcmin: i16) -> f64 {
+    -(f64::from(arcmin) / 60.0).to_radians()
+}
+
 /// ABI STRAIT for a sideways move, mm to the right.
 pub fn strait(mm: f64) -> Instruction {
     Instruction::Strait(mm.round().clamp(-32768.0, 32767.0) as i16)
