@@ -6,6 +6,7 @@
 //! (files that must exist) before anything runs, also exiting with status 2.
 
 mod calibrate;
+mod drills;
 mod explain;
 mod live;
 mod matches;

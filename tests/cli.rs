@@ -389,37 +389,98 @@ fn docs_cli_names_every_subcommand_and_long_flag() {
     walk(&tractor_crab::cli::Cli::command(), "crab", &doc);
 }
 
+/// `crab sim ARGS --jobs JOBS`'s sweep table, without the header line
+/// that names the jobs.
+fn sweep_table(args: &[&str], jobs: &str) -> Vec<String> {
+    let mut all = vec!["sim", "--plan", "plans/game.ron"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--jobs", jobs]);
+    let o = crab(&all);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    stdout(&o)
+        .lines()
+        .skip_while(|l| !l.starts_with("values"))
+        .map(String::from)
+        .collect()
+}
+
 #[test]
 fn a_sweep_is_the_same_table_with_one_job_or_two() {
-    let sweep = |jobs: &str| {
-        let o = crab(&[
-            "sim",
-            "--plan",
-            "plans/game.ron",
-            "--matches",
-            "2",
-            "--minutes",
-            "0.3",
-            "--sweep",
-            "close_time=S(1.0)..S(1.3):2",
-            "--jobs",
-            jobs,
-        ]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        // The table, without the header line that names the jobs.
-        stdout(&o)
-            .lines()
-            .skip_while(|l| !l.starts_with("values"))
-            .map(String::from)
-            .collect::<Vec<_>>()
-    };
-    let one = sweep("1");
+    let args = [
+        "--matches",
+        "2",
+        "--minutes",
+        "0.3",
+        "--sweep",
+        "close_time=S(1.0)..S(1.3):2",
+    ];
+    let one = sweep_table(&args, "1");
     assert_eq!(one.len(), 3, "{one:?}");
     assert!(
         one.iter().any(|l| l.starts_with("close_time=S(1.3)")),
         "{one:?}"
     );
-    assert_eq!(one, sweep("2"));
+    assert_eq!(one, sweep_table(&args, "2"));
+}
+
+#[test]
+fn a_drill_sweeps_a_param_ranked_by_what_it_drills() {
+    let args = [
+        "--drill",
+        "grab",
+        "--trials",
+        "6",
+        "--sweep",
+        "catch_distance=Mm(200)..Mm(500):2",
+    ];
+    let one = sweep_table(&args, "1");
+    assert_eq!(one.len(), 3, "{one:?}");
+    assert!(
+        one[0].contains("grabbed") && one[0].contains("median"),
+        "{one:?}"
+    );
+    // The plan's own 200 mm grabs; from 500 mm the arms cannot reach, so
+    // the param reached the drill's plan, and the better row comes first.
+    assert!(one[1].starts_with("catch_distance=Mm(200)"), "{one:?}");
+    assert!(one[1].contains("6/6"), "{one:?}");
+    assert!(one[2].starts_with("catch_distance=Mm(500)"), "{one:?}");
+    assert!(!one[2].contains("6/6"), "{one:?}");
+    assert_eq!(one, sweep_table(&args, "2"));
+}
+
+#[test]
+fn a_drill_refuses_what_only_matches_have() {
+    for extra in [
+        &["--matches", "3"][..],
+        &["--opponent", "plans/opponents/rush.ron"],
+        &["--record", "/tmp/crab-drill-record"],
+    ] {
+        let mut args = vec!["sim", "--plan", "plans/game.ron", "--drill", "grab"];
+        args.extend_from_slice(extra);
+        let o = crab(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("cannot be used with"),
+            "{extra:?}: {}",
+            stderr(&o)
+        );
+        assert!(!stdout(&o).contains("grab drill"), "{extra:?}: ran");
+    }
+    let o = crab(&[
+        "sim",
+        "--plan",
+        "plans/game.ron",
+        "--drill",
+        "grab",
+        "--sweep",
+        "slow_sped=100..200:2",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("did you mean slow_speed"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -20,7 +20,7 @@ fn config(seed: u64, ours: tractor_crab::plan::Plan) -> MatchConfig {
 
 /// A drill match of a plan's goal for our defender (grab or defend).
 fn drill(path: &str, seed: u64, grab: bool) -> Match {
-    let ours = drill_plan(Path::new(path), &plan(path), grab).unwrap();
+    let ours = drill_plan(Path::new(path), &plan(path), grab, &[]).unwrap();
     drill_match(config(seed, ours)).unwrap()
 }
 

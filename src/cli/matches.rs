@@ -41,37 +41,50 @@ pub fn play_all(
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    let results = in_parallel(matches as usize, jobs, |i| {
+        let mut config = base.clone();
+        config.seed = seed + i as u64;
+        let spec = record.and_then(|r| super::record::sim_spec(r, config.seed));
+        let result = play(config, spec.as_ref()).map_err(|e| format!("{e:#}"));
+        bar.inc(1);
+        result
+    });
+    bar.finish_and_clear();
+    results.map_err(|e| anyhow::anyhow!("a match failed: {e}"))
+}
+
+/// `f` of 0 to `n - 1`, `jobs` at a time on threads that share nothing
+/// but the list of results; the results in order, whatever `jobs` is,
+/// or the first error (in that order).
+pub fn in_parallel<T: Send>(
+    n: usize,
+    jobs: usize,
+    f: impl Fn(usize) -> Result<T, String> + Sync,
+) -> Result<Vec<T>, String> {
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<MatchResult, String>>>> =
-        Mutex::new(vec![None; matches as usize]);
+    let results: Mutex<Vec<Option<Result<T, String>>>> = Mutex::new((0..n).map(|_| None).collect());
     std::thread::scope(|scope| {
-        for _ in 0..jobs {
+        for _ in 0..jobs.clamp(1, n.max(1)) {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= matches as usize {
+                    if i >= n {
                         break;
                     }
-                    let mut config = base.clone();
-                    config.seed = seed + i as u64;
-                    let spec = record.and_then(|r| super::record::sim_spec(r, config.seed));
-                    let result = play(config, spec.as_ref()).map_err(|e| format!("{e:#}"));
+                    let result = f(i);
                     if let Ok(mut r) = results.lock() {
                         r[i] = Some(result);
                     }
-                    bar.inc(1);
                 }
             });
         }
     });
-    bar.finish_and_clear();
     results
         .into_inner()
-        .map_err(|_| anyhow::anyhow!("a match thread panicked"))?
+        .map_err(|_| "a thread panicked".to_string())?
         .into_iter()
         .map(|r| r.unwrap_or_else(|| Err("not played".into())))
-        .collect::<Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("a match failed: {e}"))
+        .collect()
 }
 
 /// Play one match to the end, recorded to `record` if given.

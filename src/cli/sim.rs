@@ -86,16 +86,18 @@ pub struct SimArgs {
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Write the summary (results, win rate and its 95% interval, goals per
-    /// match, own goals, what the goals came from) to this JSON file.
+    /// match, own goals, what the goals came from; a drill's figures; a
+    /// sweep's ranked rows) to this JSON file.
     #[arg(long, value_name = "FILE")]
     pub summary_json: Option<PathBuf>,
-    /// Play the matches for every value of one of our plan's params:
-    /// `PARAM=LO..HI:STEPS`, the ends in the param's unit as the plan writes
-    /// them (`close_time=S(0.8)..S(1.4):4`). Twice for a grid.
+    /// Play the matches (or the drill) for every value of one of our plan's
+    /// params: `PARAM=LO..HI:STEPS`, the ends in the param's unit as the plan
+    /// writes them (`close_time=S(0.8)..S(1.4):4`). Twice for a grid.
     #[arg(long, value_name = "PARAM=LO..HI:STEPS", value_parser = super::ranges::Clipped(super::sweep::Sweep::parse))]
     pub sweep: Vec<super::sweep::Sweep>,
-    /// Run a drill instead of matches.
-    #[arg(long, value_enum)]
+    /// Run a drill instead of matches (with `--sweep`, the drill for every
+    /// value). A drill has no opponent, no match count and no recording.
+    #[arg(long, value_enum, conflicts_with_all = ["opponent", "matches", "record"])]
     pub drill: Option<Drill>,
     /// Recording each match.
     #[command(flatten)]
@@ -307,9 +309,10 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     base.camera = args.camera_mode;
     base.seed = args.seed;
     if let Some(drill) = args.drill {
-        base.ours = crate::sim::drill::drill_plan(&ours, &base.ours, drill == Drill::Grab)
-            .map_err(anyhow::Error::msg)?;
-        return run_drill(drill, base, args);
+        if !args.sweep.is_empty() {
+            return super::drills::sweep(drill, &args.sweep, &ours, base, args);
+        }
+        return super::drills::run(drill, &ours, base, args);
     }
     if args.matches == 0 {
         bail!("--matches 0: give at least 1");
@@ -368,35 +371,4 @@ pub fn jobs(args: &SimArgs) -> usize {
 /// The table of `crab sim`: our side of every match.
 fn print_table(rows: &[(MatchStats, TeamColor)], ours: TeamColor) {
     print!("{}", Summary::of(rows).table(ours));
-}
-
-fn run_drill(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<ExitCode> {
-    config.our_color = TeamColor::Blue;
-    match drill {
-        Drill::Shots => {
-            let r = crate::sim::drill::shots(config, args.shots)?;
-            println!(
-                "shots drill: {} of {} shots blocked ({:.0}%), {} touched by our defender",
-                r.blocked,
-                r.shots,
-                100.0 * f64::from(r.blocked) / f64::from(r.shots.max(1)),
-                r.touched
-            );
-            write_json(args.json.as_ref(), &r)?;
-        }
-        Drill::Grab => {
-            let r = crate::sim::drill::grab(config, args.trials)?;
-            let mean = r.times.iter().sum::<f64>() / r.times.len().max(1) as f64;
-            let median = crate::sim::summary::median(&r.times);
-            println!(
-                "grab drill: {} of {} balls grabbed ({:.0}%) within {} s, in {median:.1} s median ({mean:.1} s mean)",
-                r.grabbed,
-                r.trials,
-                100.0 * f64::from(r.grabbed) / f64::from(r.trials.max(1)),
-                crate::sim::drill::GRAB_TIMEOUT
-            );
-            write_json(args.json.as_ref(), &r)?;
-        }
-    }
-    Ok(ExitCode::SUCCESS)
 }

@@ -189,6 +189,21 @@ pub fn grid(sweeps: &[Sweep]) -> Vec<Vec<(String, Quantity)>> {
     out
 }
 
+/// A combination as its row names it: `name=value`, space-separated.
+pub fn label(combo: &[(String, Quantity)]) -> String {
+    combo
+        .iter()
+        .map(|(n, q)| format!("{n}={}", show(*q)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The width of a table's first column: its longest label, at least
+/// that of the word `values`.
+pub fn values_width<'a>(labels: impl Iterator<Item = &'a str>) -> usize {
+    labels.map(str::len).max().unwrap_or(0).max(6)
+}
+
 /// One row of the sweep's table.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Row {
@@ -212,12 +227,7 @@ pub fn rank(mut rows: Vec<Row>) -> Vec<Row> {
 
 /// The table: one line a value, best first.
 pub fn render(rows: &[Row]) -> String {
-    let width = rows
-        .iter()
-        .map(|r| r.values.len())
-        .max()
-        .unwrap_or(6)
-        .max(6);
+    let width = values_width(rows.iter().map(|r| r.values.as_str()));
     let mut out = format!(
         "{:<width$}  {:>10}  {:>16}  {:>11}  {:>9}\n",
         "values", "won/dr/lost", "win rate (95%)", "goals/match", "own goals"
@@ -250,22 +260,29 @@ pub struct SweepRun<'a> {
     pub summary_json: Option<&'a std::path::PathBuf>,
 }
 
+/// Check the `--sweep`s before anything is played: at most two, of two
+/// different params, each a param of `plan` in its unit.
+pub fn check_all(sweeps: &[Sweep], plan: &crate::plan::Plan) -> Result<()> {
+    if sweeps.len() > 2 {
+        bail!("--sweep at most twice (a grid of two params)");
+    }
+    if sweeps.len() == 2 && sweeps[0].param == sweeps[1].param {
+        bail!(
+            "--sweep {} twice: sweep two different params",
+            sweeps[0].param
+        );
+    }
+    for s in sweeps {
+        s.check(plan).map_err(anyhow::Error::msg)?;
+    }
+    Ok(())
+}
+
 /// Run the sweep: check every param first (exit 2 before any match), then
 /// play each combination's matches.
 pub fn run(args: &SweepRun<'_>, ours: &Path, theirs: &Path, base: MatchConfig) -> Result<ExitCode> {
     let jobs = args.jobs;
-    if args.sweeps.len() > 2 {
-        bail!("--sweep at most twice (a grid of two params)");
-    }
-    if args.sweeps.len() == 2 && args.sweeps[0].param == args.sweeps[1].param {
-        bail!(
-            "--sweep {} twice: sweep two different params",
-            args.sweeps[0].param
-        );
-    }
-    for s in args.sweeps {
-        s.check(&base.ours).map_err(anyhow::Error::msg)?;
-    }
+    check_all(args.sweeps, &base.ours)?;
     let combos = grid(args.sweeps);
     println!(
         "sweep of {}: {} values x {} matches of {} against {}, seeds {}..{}, {jobs} at a time",
@@ -292,11 +309,7 @@ pub fn run(args: &SweepRun<'_>, ours: &Path, theirs: &Path, base: MatchConfig) -
         let stats: Vec<(MatchStats, TeamColor)> =
             results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
         rows.push(Row {
-            values: combo
-                .iter()
-                .map(|(n, q)| format!("{n}={}", show(*q)))
-                .collect::<Vec<_>>()
-                .join(" "),
+            values: label(combo),
             summary: Summary::of(&stats),
         });
     }

@@ -43,11 +43,14 @@ pub fn drill_goal(grab: bool) -> &'static str {
 /// drill's goal throughout (releasing a held ball in the grab drill, so it
 /// can repeat); robot 1's role is redefined, and the other robot does not
 /// play. Any plan with that goal can be
-/// drilled, the 2016 baseline as well as the game.
+/// drilled, the 2016 baseline as well as the game. `overrides` replace
+/// params of the plan, as `crab sim --sweep` does (the caller checks
+/// their names and units).
 pub fn drill_plan(
     plan: &std::path::Path,
     compiled: &crate::plan::Plan,
     grab: bool,
+    overrides: &[(String, crate::plan::spec::Quantity)],
 ) -> Result<crate::plan::Plan, String> {
     let goal = drill_goal(grab);
     let role = compiled
@@ -63,9 +66,15 @@ pub fn drill_plan(
     } else {
         ""
     };
+    let mut params = String::new();
+    for (param, q) in overrides {
+        let q = ron::to_string(q).map_err(|e| format!("--sweep {param}: {e}"))?;
+        params += &format!("{param:?}: {q}, ");
+    }
     let text = format!(
         r#"(
             extends: "{name}",
+            params: {{ {params} }},
             roles: {{
                 "{role}": [(when: GameState(Stopped), goal: "DrillHold"), {release} (when: Always, goal: "{goal}")],
             }},
