@@ -12,11 +12,36 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use super::matches::{in_parallel, write_json};
-use super::sim::{Drill, SimArgs};
 use super::sweep::{Sweep, grid, label, values_width};
 use crate::sim::drill::{GRAB_TIMEOUT, GrabReport, ShotsReport};
 use crate::sim::game::MatchConfig;
 use crate::world::TeamColor;
+
+/// A drill of `crab sim --drill`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Drill {
+    /// Shots at our goal; the share our defender blocks.
+    Shots,
+    /// Balls placed at random; the share our defender grabs, and how fast.
+    Grab,
+}
+
+/// What a drill plays and where its figures go: `crab sim`'s flags that
+/// drills read.
+pub struct DrillArgs<'a> {
+    /// Shots of the shots drill.
+    pub shots: u32,
+    /// Balls of the grab drill.
+    pub trials: u32,
+    /// The seed.
+    pub seed: u64,
+    /// Drills played at once in a sweep [default: the number of cores].
+    pub jobs: Option<usize>,
+    /// `--json`: the drill's figures.
+    pub json: Option<&'a std::path::PathBuf>,
+    /// `--summary-json`: the drill's figures, or the sweep's rows.
+    pub summary_json: Option<&'a std::path::PathBuf>,
+}
 
 /// What one drill found.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -69,7 +94,7 @@ impl DrillReport {
 }
 
 /// Play `drill` with `config` (its plan already the drill's).
-fn play(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<DrillReport> {
+fn play(drill: Drill, mut config: MatchConfig, args: &DrillArgs<'_>) -> Result<DrillReport> {
     config.our_color = TeamColor::Blue;
     Ok(match drill {
         Drill::Shots => DrillReport::Shots(crate::sim::drill::shots(config, args.shots)?),
@@ -78,13 +103,18 @@ fn play(drill: Drill, mut config: MatchConfig, args: &SimArgs) -> Result<DrillRe
 }
 
 /// `crab sim --drill D` without `--sweep`: play it, print its line.
-pub fn run(drill: Drill, ours: &Path, mut base: MatchConfig, args: &SimArgs) -> Result<ExitCode> {
+pub fn run(
+    drill: Drill,
+    ours: &Path,
+    mut base: MatchConfig,
+    args: &DrillArgs<'_>,
+) -> Result<ExitCode> {
     base.ours = crate::sim::drill::drill_plan(ours, &base.ours, drill == Drill::Grab, &[])
         .map_err(anyhow::Error::msg)?;
     let report = play(drill, base, args)?;
     println!("{}", report.line());
-    write_json(args.json.as_ref(), &report)?;
-    write_json(args.summary_json.as_ref(), &report)?;
+    write_json(args.json, &report)?;
+    write_json(args.summary_json, &report)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -159,7 +189,7 @@ pub fn sweep(
     sweeps: &[Sweep],
     ours: &Path,
     base: MatchConfig,
-    args: &SimArgs,
+    args: &DrillArgs<'_>,
 ) -> Result<ExitCode> {
     super::sweep::check_all(sweeps, &base.ours)?;
     let combos = grid(sweeps);
@@ -206,7 +236,7 @@ pub fn sweep(
         .collect();
     let rows = rank(rows);
     print!("{}", render(&rows));
-    write_json(args.summary_json.as_ref(), &rows)?;
+    write_json(args.summary_json, &rows)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::matches::{play_all, write_json};
 use super::{Cli, PitchRef, PlanRef, load_pitch, load_plan, load_world};
@@ -45,15 +45,6 @@ pub struct SimFlags {
     /// The simulator's figures [default: assets/sim.ron].
     #[arg(long, value_name = "FILE", requires = "sim")]
     pub sim_file: Option<PathBuf>,
-}
-
-/// A drill of `crab sim --drill`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Drill {
-    /// Shots at our goal; the share our defender blocks.
-    Shots,
-    /// Balls placed at random; the share our defender grabs, and how fast.
-    Grab,
 }
 
 /// Arguments of `crab sim`.
@@ -98,7 +89,7 @@ pub struct SimArgs {
     /// Run a drill instead of matches (with `--sweep`, the drill for every
     /// value). A drill has no opponent, no match count and no recording.
     #[arg(long, value_enum, conflicts_with_all = ["opponent", "matches", "record"])]
-    pub drill: Option<Drill>,
+    pub drill: Option<super::drills::Drill>,
     /// Recording each match.
     #[command(flatten)]
     pub record: super::record::SimRecordFlags,
@@ -309,10 +300,18 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     base.camera = args.camera_mode;
     base.seed = args.seed;
     if let Some(drill) = args.drill {
+        let flags = super::drills::DrillArgs {
+            shots: args.shots,
+            trials: args.trials,
+            seed: args.seed,
+            jobs: args.jobs,
+            json: args.json.as_ref(),
+            summary_json: args.summary_json.as_ref(),
+        };
         if !args.sweep.is_empty() {
-            return super::drills::sweep(drill, &args.sweep, &ours, base, args);
+            return super::drills::sweep(drill, &args.sweep, &ours, base, &flags);
         }
-        return super::drills::run(drill, &ours, base, args);
+        return super::drills::run(drill, &ours, base, &flags);
     }
     if args.matches == 0 {
         bail!("--matches 0: give at least 1");
