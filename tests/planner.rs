@@ -515,21 +515,32 @@ fn with_a_robot_in_the_shot_line_the_attacker_does_not_shoot_into_it() {
         !sent.iter().any(|i| matches!(i, Instruction::Kick(_))),
         "{sent:?}"
     );
-    // The same with only the keeper, off centre: it shoots, away from it.
-    let open = Facts {
+    // The same with only the keeper, off centre: it shoots, away from it:
+    // first a turn (clockwise, down), with no kick in the packet; facing
+    // there, the kick alone.
+    let open = |heading_deg: f64| Facts {
         grabbers_open: false,
         ..facts(
-            robot(600.0, 0.0, 0.0),
-            Some((740.0, 0.0, 0.0, 0.0)),
+            robot(600.0, 0.0, heading_deg),
+            Some((
+                600.0 + 140.0 * heading_deg.to_radians().cos(),
+                140.0 * heading_deg.to_radians().sin(),
+                0.0,
+                0.0,
+            )),
             vec![robot(1400.0, 120.0, 180.0)],
         )
     };
-    let (_, action, sent) = choice_with(&play(), Role::Attacker, &open);
+    let (_, action, sent) = choice_with(&play(), Role::Attacker, &open(0.0));
     assert_eq!(action.as_deref(), Some("ShootOpen"));
-    assert!(
-        matches!(sent.last(), Some(Instruction::Kick(_))),
-        "{sent:?}"
-    );
+    // (A robot without the extensions: a plain SPIN.)
+    let [Instruction::Spin(a) | Instruction::HoldSpin(a)] = sent[..] else {
+        panic!("{sent:?}")
+    };
+    assert!(a > 0, "{sent:?}");
+    let (_, action, sent) = choice_with(&play(), Role::Attacker, &open(-f64::from(a) / 60.0));
+    assert_eq!(action.as_deref(), Some("ShootOpen"));
+    assert!(matches!(sent[..], [Instruction::Kick(_)]), "{sent:?}");
     // The 2016 plan shoots at the centre regardless.
     let (_, action, _) = choice(Role::Attacker, &blocked);
     assert_eq!(action.as_deref(), Some("Shoot"));
