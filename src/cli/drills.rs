@@ -196,22 +196,18 @@ pub fn sweep(
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let what = match drill {
-        Drill::Shots => format!("{} shots", args.shots),
-        Drill::Grab => format!("{} balls", args.trials),
+    let (name, what) = match drill {
+        Drill::Shots => ("shots", format!("{} shots", args.shots)),
+        Drill::Grab => ("grab", format!("{} balls", args.trials)),
     };
     println!(
-        "sweep of {}: {} values x the {} drill of {what} with {}, seed {}, {} at a time",
+        "sweep of {}: {} values x the {name} drill of {what} with {}, seed {}, {} at a time",
         sweeps
             .iter()
             .map(|s| s.param.as_str())
             .collect::<Vec<_>>()
             .join(" x "),
         combos.len(),
-        match drill {
-            Drill::Shots => "shots",
-            Drill::Grab => "grab",
-        },
         ours.display(),
         args.seed,
         jobs.clamp(1, combos.len())

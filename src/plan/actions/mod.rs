@@ -225,12 +225,16 @@ pub fn heading_to(s: &Situation, target: glam::DVec2) -> f64 {
     d.y.atan2(d.x)
 }
 
+/// ABI KICK firing for `kick_time` seconds (1 ms to 65.535 s).
+pub fn kick(kick_time: f64) -> Instruction {
+    Instruction::Kick((kick_time * 1000.0).round().clamp(1.0, 65535.0) as u16)
+}
+
 /// Aim at `target`, then kick for `kick_time` seconds.
 pub fn aim_and_kick(s: &Situation, target: glam::DVec2, kick_time: f64, timing: &Timing) -> Order {
     let t = wrap_angle(heading_to(s, target) - s.me.heading);
-    let ms = (kick_time * 1000.0).round().clamp(1.0, 65535.0) as u16;
     Order {
-        instructions: vec![spin(t), Instruction::Kick(ms)],
+        instructions: vec![spin(t), kick(kick_time)],
         delay: timing.turn_delay(t) + timing.kick_wait,
     }
 }

@@ -1,8 +1,7 @@
 //! `ShootOpen`: turn (holding the ball) to the open part of their goal and kick; a large turn first, alone.
 
-use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, heading_to};
+use super::{Action, Args, KICK_TIME_ARG, Memory, Order, Situation, Timing, heading_to, kick};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
-use crate::protocol::Instruction;
 use crate::world::geometry::wrap_angle;
 
 /// Shoot where the goalkeeper is not: the point of their mouth whose line
@@ -11,12 +10,13 @@ use crate::world::geometry::wrap_angle;
 /// The turn holds the ball with HOLD_SPIN when the robot runs the
 /// extensions. A turn of up to `aim_tolerance` goes in one packet with the
 /// kick; a robot further off only turns, and decides again once it has
-/// stood still (`replan_still`), knowing from the camera where it faces. A turn and a kick in one
-/// packet kick wherever the turn ended, and a robot turning with the ball
-/// near a wall or beside an opponent is often stopped short while its
-/// wheels slip, so the encoders call the turn done: of 78 shots in ten
-/// matches against `basic.ron` sent that way, 41 left more than 10 degrees
-/// off their aim (docs/play.md, the eighth pass). A turn under 4 degrees
+/// stood still (`replan_still`), knowing from the camera where it faces.
+/// A turn and a kick in one packet kick wherever the turn ended, and a
+/// robot turning with the ball near a wall or beside an opponent is often
+/// stopped short while its wheels slip, so the encoders call the turn
+/// done: of 78 shots in ten matches against `basic.ron` sent that way, 41
+/// left more than 10 degrees off their aim (docs/play.md, the eighth
+/// pass). A turn under 4 degrees
 /// ([`super::motion::SMALLEST_TURN`]) is left out.
 pub struct ShootOpen;
 
@@ -40,25 +40,23 @@ impl Action for ShootOpen {
     fn act(s: &Situation, args: &Args, timing: &Timing, _: &mut Memory) -> Order {
         let aim = s.open_shot();
         let turn = wrap_angle(heading_to(s, aim.point) - s.me.heading);
-        let turning = turn.abs() >= super::motion::SMALLEST_TURN;
-        if turning && turn.abs() > args[AIM_TOLERANCE] {
-            return Order {
-                instructions: vec![super::motion::holding_spin(s, turn)],
-                delay: timing.turn_delay(turn),
-            };
+        let mut order = Order {
+            instructions: Vec::new(),
+            delay: timing.no_turn,
+        };
+        if turn.abs() >= super::motion::SMALLEST_TURN {
+            order
+                .instructions
+                .push(super::motion::holding_spin(s, turn));
+            order.delay = timing.turn_delay(turn);
+            if turn.abs() > args[AIM_TOLERANCE] {
+                // The turn alone: the kick waits for the next decision.
+                return order;
+            }
         }
-        let ms = (args[KICK_TIME] * 1000.0).round().clamp(1.0, 65535.0) as u16;
-        let mut instructions = Vec::new();
-        let mut delay = timing.no_turn;
-        if turning {
-            instructions.push(super::motion::holding_spin(s, turn));
-            delay = timing.turn_delay(turn);
-        }
-        instructions.push(Instruction::Kick(ms));
-        Order {
-            instructions,
-            delay: delay + timing.kick_wait,
-        }
+        order.instructions.push(kick(args[KICK_TIME]));
+        order.delay += timing.kick_wait;
+        order
     }
 }
 
@@ -70,6 +68,7 @@ mod tests {
     use super::*;
     use crate::plan::compile::Args;
     use crate::plan::situation::RobotFacts;
+    use crate::protocol::Instruction;
 
     fn shoot(s: &Situation) -> Order {
         ShootOpen::act(
