@@ -1,5 +1,6 @@
 //! The planner in a headless match with Time stepped by hand: the timing of
-//! decisions, a plan's own interrupts and their rate limit, hot reload,
+//! decisions, a plan's own interrupts and their rate limit, deciding again
+//! off the path, hot reload,
 //! `crab explain` as a command, and stale braking.
 
 mod common;
@@ -194,6 +195,60 @@ fn a_plan_declared_interrupt_fires_no_sooner_than_its_rate_limit() {
     for w in decisions.windows(2) {
         assert!((w[1] - w[0] - 5.0).abs() < 0.05, "{decisions:?}");
     }
+}
+
+/// The defender's first two decisions wiggling under `replan_off_course`
+/// `mm`, when half a second after its first decision the camera sees it
+/// 150 mm ahead of where it stood: off the sideways path its STRAIT
+/// traces, as after a turn stopped short or a push.
+fn decisions_pushed_off_the_path(mm: f64) -> Vec<f64> {
+    let text = format!(
+        r#"(
+    extends: "common.ron",
+    robots: {{ 1: "defender", 2: "attacker" }},
+    params: {{ "replan_off_course": Mm({mm}) }},
+    roles: {{
+        "defender": [(when: Always, goal: "Wait")],
+        "attacker": [(when: Always, goal: "Wait")],
+    }},
+    goals: {{ "Wait": [(when: Always, action: Wiggle)] }},
+)"#
+    );
+    let plan = plan::compile(&text, "plans/off-course-test.ron").unwrap().0;
+    let mut app = playing(plan, None);
+    // Facing +x: the wiggle slides along y.
+    let mut me = (DVec2::new(-600.0, -300.0), 0.0);
+    let mut decisions = Vec::new();
+    for _ in 0..400 {
+        let now = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
+        if decisions.first().is_some_and(|&first| now >= first + 0.5) {
+            me.0 = DVec2::new(-450.0, -300.0);
+        }
+        see(&mut app, DVec2::new(600.0, 600.0), me);
+        if let Some(t) = last_decision(&mut app)
+            && decisions.last() != Some(&t)
+        {
+            decisions.push(t);
+        }
+        if decisions.len() >= 2 {
+            break;
+        }
+    }
+    decisions
+}
+
+#[test]
+fn a_robot_seen_off_the_path_its_instructions_trace_decides_again() {
+    let d = decisions_pushed_off_the_path(60.0);
+    assert_eq!(d.len(), 2, "{d:?}");
+    // Seen off its path 0.5 s after the decision (the camera's frame
+    // later): it decides again at once, before the wiggle's delay.
+    let gap = d[1] - d[0];
+    assert!((0.5..0.65).contains(&gap), "{d:?}");
+    // With the trigger off (the 2016 planner) it waits out the delay.
+    let d = decisions_pushed_off_the_path(0.0);
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!(d[1] - d[0] >= 0.95, "{d:?}");
 }
 
 #[test]

@@ -201,7 +201,7 @@ pub fn compile_files(
     for (slot, (name, kind)) in beliefs.iter_mut().zip(Beliefs::PARAMS) {
         *slot = ctx.need(name, kind, last, params_at, "the planner's beliefs")?;
     }
-    let mut replanning = [0.0; 6];
+    let mut replanning = [0.0; Replanning::PARAMS.len()];
     for (slot, (name, kind)) in replanning.iter_mut().zip(Replanning::PARAMS) {
         *slot = ctx.need(name, kind, last, params_at, "the planner's replanning")?;
     }

@@ -219,21 +219,25 @@ pub struct Replanning {
     /// ... when a robot whose action moves or turns it has stood still
     /// this long (and twice this has passed since the decision), s.
     pub replan_still: f64,
+    /// ... when the robot is further than this from the path its
+    /// instructions trace, mm.
+    pub replan_off_course: f64,
 }
 
 impl Replanning {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 6] = [
+    pub const PARAMS: [(&'static str, Kind); 7] = [
         ("replan_limit", Kind::Time),
         ("replan_ball_moved", Kind::Length),
         ("replan_path_clearance", Kind::Length),
         ("replan_arrived", Kind::Length),
         ("replan_turned", Kind::Angle),
         ("replan_still", Kind::Time),
+        ("replan_off_course", Kind::Length),
     ];
 
     /// From values in the order of [`Replanning::PARAMS`].
-    pub fn from_values(v: [f64; 6]) -> Replanning {
+    pub fn from_values(v: [f64; 7]) -> Replanning {
         Replanning {
             replan_limit: v[0],
             replan_ball_moved: v[1],
@@ -241,6 +245,7 @@ impl Replanning {
             replan_arrived: v[3],
             replan_turned: v[4],
             replan_still: v[5],
+            replan_off_course: v[6],
         }
     }
 }

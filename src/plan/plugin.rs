@@ -406,6 +406,8 @@ pub fn record_decisions(
             instructions: Vec::new(),
             delay: plan.timing.default_delay,
         });
+        clock.assumed.path =
+            super::replan::Path::trace(situation.me.at, situation.me.heading, &order.instructions);
         let none = || Arc::<str>::from("");
         let role = plan
             .role_of(controlled.link)

@@ -8,7 +8,8 @@
 //!
 //! So each decision records what it assumed ([`Assumed`]): where the ball
 //! was, where the robot was and the target its action moves it to, and
-//! whether another robot already stood in that path. [`departed`] then
+//! whether another robot already stood in that path, and the path its
+//! instructions trace. [`departed`] then
 //! compares every tick's [`Situation`] with it; the first departure that
 //! holds is the reason to decide again:
 //!
@@ -19,7 +20,13 @@
 //! - a robot came within `replan_path_clearance` of the path to the target,
 //!   where none was at the decision (one already there was planned around);
 //! - the robot got within `replan_arrived` of its target: the action is
-//!   done early.
+//!   done early;
+//! - the robot is more than `replan_off_course` from the [`Path`] its
+//!   instructions trace. The firmware runs its moves by dead reckoning: a
+//!   turn stopped short against a robot or a wall counts as done while the
+//!   wheels slip, and the move after it goes off at a slant, into whatever
+//!   lies that way (the ball by our goal, often); a robot shoved off its
+//!   way is the same news.
 //!
 //! The caller lets none of these fire sooner than `replan_limit` after the
 //! last decision, which bounds each robot's packet rate (the link sends a
@@ -30,6 +37,7 @@
 use glam::DVec2;
 
 pub use super::geometry::distance_to_segment;
+use super::geometry::right_of;
 use super::params::Replanning;
 use super::situation::Situation;
 use crate::protocol::Instruction;
@@ -53,6 +61,67 @@ pub struct Assumed {
     /// ball moving near the robot is then the grab or the release itself,
     /// not news (and the firmware finishes either before anything else).
     pub grabbing: bool,
+    /// The path its instructions trace, by the robot's own reckoning.
+    pub path: Path,
+}
+
+/// The most corners a [`Path`] keeps.
+const PATH_POINTS: usize = 8;
+
+/// A polyline from where the robot stood: the ends of the moves its
+/// instructions make, each from the pose the moves before it leave (the
+/// firmware's own dead reckoning). Empty when the instructions move along
+/// an arc, or have more moves than it keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Path {
+    points: [DVec2; PATH_POINTS],
+    len: usize,
+}
+
+impl Path {
+    /// The path of `instructions` from `at` facing `heading`.
+    pub fn trace(at: DVec2, heading: f64, instructions: &[Instruction]) -> Path {
+        let mut path = Path::default();
+        path.points[0] = at;
+        path.len = 1;
+        let (mut p, mut h) = (at, heading);
+        // ABI turns are clockwise arc-minutes.
+        let turn = |arcmin: i16| -(f64::from(arcmin) / 60.0).to_radians();
+        for i in instructions {
+            let end = match *i {
+                Instruction::Spin(a) | Instruction::HoldSpin(a) => {
+                    h += turn(a);
+                    continue;
+                }
+                Instruction::Strait(mm) => p + right_of(h) * f64::from(mm),
+                Instruction::Mv { from, to } => {
+                    let (first, signed, last) = crab_firmware::command::mv_parts(from, to);
+                    h += first;
+                    let end = p + right_of(h) * signed;
+                    h += last;
+                    end
+                }
+                Instruction::Arc { .. } => return Path::default(),
+                _ => continue,
+            };
+            if path.len == PATH_POINTS {
+                return Path::default();
+            }
+            path.points[path.len] = end;
+            path.len += 1;
+            p = end;
+        }
+        path
+    }
+
+    /// How far `at` is from the path; `None` when the path makes no move.
+    pub fn distance(&self, at: DVec2) -> Option<f64> {
+        let points = &self.points[..self.len];
+        points
+            .windows(2)
+            .map(|w| distance_to_segment(at, w[0], w[1]))
+            .min_by(f64::total_cmp)
+    }
 }
 
 /// Whether `instructions` close the grabbers, or do nothing but open them:
@@ -77,6 +146,9 @@ pub enum Departure {
     Turned,
     /// The robot has stood still long enough: its action is over.
     Stopped,
+    /// The robot is off the path its instructions trace: a turn stopped
+    /// short, or it was pushed.
+    OffCourse,
 }
 
 impl Departure {
@@ -88,6 +160,7 @@ impl Departure {
             Departure::Arrived => "the target was reached early",
             Departure::Turned => "the turn is done",
             Departure::Stopped => "the robot stopped",
+            Departure::OffCourse => "the robot went off its path",
         }
     }
 }
@@ -120,6 +193,7 @@ pub fn assume(s: &Situation, target: Option<DVec2>, face: Option<f64>, r: &Repla
         blocked: target.is_some_and(|t| path_blocked(s, s.me.at, t, r.replan_path_clearance)),
         face,
         grabbing: false,
+        path: Path::default(),
     }
 }
 
@@ -168,6 +242,14 @@ pub fn departed(
     if moves && r.replan_still > 0.0 && still >= r.replan_still && since >= 2.0 * r.replan_still {
         return Some(Departure::Stopped);
     }
+    let off = r.replan_off_course > 0.0
+        && assumed
+            .path
+            .distance(s.me.at)
+            .is_some_and(|d| d > r.replan_off_course);
+    if off {
+        return Some(Departure::OffCourse);
+    }
     let target = assumed.target?;
     if !assumed.blocked && path_blocked(s, s.me.at, target, r.replan_path_clearance) {
         return Some(Departure::PathBlocked);
@@ -191,6 +273,7 @@ mod tests {
             replan_arrived: 60.0,
             replan_turned: 0.1,
             replan_still: 0.25,
+            replan_off_course: 100.0,
         }
     }
 
@@ -285,6 +368,71 @@ mod tests {
     }
 
     #[test]
+    fn a_path_follows_the_moves_from_the_poses_the_turns_leave() {
+        use crate::protocol::abi::AbiPose;
+        // Facing +x, right is -y: a quarter turn left (clockwise -5400
+        // arc-minutes) faces +y, whose right is +x.
+        let p = Path::trace(
+            DVec2::ZERO,
+            0.0,
+            &[
+                Instruction::Strait(100),
+                Instruction::Spin(-5400),
+                Instruction::SpdSet(100),
+                Instruction::Strait(200),
+            ],
+        );
+        assert_eq!(p.distance(DVec2::new(0.0, -100.0)), Some(0.0));
+        assert!((p.distance(DVec2::new(200.0, -100.0)).unwrap()).abs() < 1e-9);
+        assert!((p.distance(DVec2::new(100.0, 0.0)).unwrap() - 100.0).abs() < 1e-9);
+        // An MV goes straight from pose to pose.
+        let pose = |x, y| AbiPose { x, y, angle: 0 };
+        let mv = Path::trace(
+            DVec2::ZERO,
+            0.0,
+            &[Instruction::Mv {
+                from: pose(0, 0),
+                to: pose(300, 400),
+            }],
+        );
+        assert!(mv.distance(DVec2::new(150.0, 200.0)).unwrap() < 1e-6);
+        // Turns alone, or an arc, trace no path to be off.
+        assert_eq!(
+            Path::trace(DVec2::ZERO, 0.0, &[Instruction::Spin(600)]).distance(DVec2::X),
+            None
+        );
+        let arc = Instruction::Arc {
+            distance: 300,
+            radius: 600,
+        };
+        assert_eq!(
+            Path::trace(DVec2::ZERO, 0.0, &[arc]).distance(DVec2::X),
+            None
+        );
+    }
+
+    #[test]
+    fn a_robot_off_its_path_is_a_departure() {
+        let r = replanning();
+        let s = at(DVec2::ZERO, None);
+        let mut a = assume(&s, Some(DVec2::new(0.0, -500.0)), None, &r);
+        a.path = Path::trace(DVec2::ZERO, 0.0, &[Instruction::Strait(500)]);
+        let on = at(DVec2::new(60.0, -300.0), None);
+        assert_eq!(departed(&a, &on, 0.0, 0.0, 0.3, &r), None);
+        // A turn stopped short: the slide goes off at a slant.
+        let off = at(DVec2::new(150.0, -300.0), None);
+        assert_eq!(
+            departed(&a, &off, 0.0, 0.0, 0.3, &r),
+            Some(Departure::OffCourse)
+        );
+        let r0 = Replanning {
+            replan_off_course: 0.0,
+            ..r
+        };
+        assert_eq!(departed(&a, &off, 0.0, 0.0, 0.3, &r0), None);
+    }
+
+    #[test]
     fn reaching_the_target_early_is_a_departure_once() {
         let r = replanning();
         let target = DVec2::new(400.0, 0.0);
@@ -376,6 +524,7 @@ mod tests {
             replan_arrived: 0.0,
             replan_turned: 0.0,
             replan_still: 0.0,
+            replan_off_course: 0.0,
         };
         let a = assume(
             &at(DVec2::ZERO, None),
