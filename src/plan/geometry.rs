@@ -8,6 +8,12 @@ use glam::DVec2;
 
 use crate::world::geometry::wrap_angle;
 
+/// The team-frame turn (counter-clockwise radians) of ABI clockwise
+/// arc-minutes: the inverse of the actions' `spin`.
+pub fn turn_of(arcmin: i16) -> f64 {
+    -(f64::from(arcmin) / 60.0).to_radians()
+}
+
 /// The robot's right axis for a heading.
 pub fn right_of(heading: f64) -> DVec2 {
     DVec2::new(heading.sin(), -heading.cos())

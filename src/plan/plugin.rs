@@ -392,22 +392,17 @@ pub fn record_decisions(
         if !clock.due {
             continue;
         }
-        clock.assumed = super::replan::assume(
-            situation,
-            memory.target.take(),
-            memory.face.take(),
-            &plan.replanning,
-        );
-        clock.assumed.grabbing = decided
-            .order
-            .as_ref()
-            .is_some_and(|o| super::replan::works_grabbers(&o.instructions));
         let order = decided.order.take().unwrap_or(Order {
             instructions: Vec::new(),
             delay: plan.timing.default_delay,
         });
-        clock.assumed.path =
-            super::replan::Path::trace(situation.me.at, situation.me.heading, &order.instructions);
+        clock.assumed = super::replan::assume(
+            situation,
+            memory.target.take(),
+            memory.face.take(),
+            &order.instructions,
+            &plan.replanning,
+        );
         let none = || Arc::<str>::from("");
         let role = plan
             .role_of(controlled.link)

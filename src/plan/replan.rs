@@ -37,7 +37,7 @@
 use glam::DVec2;
 
 pub use super::geometry::distance_to_segment;
-use super::geometry::right_of;
+use super::geometry::{right_of, turn_of};
 use super::params::Replanning;
 use super::situation::Situation;
 use crate::protocol::Instruction;
@@ -85,12 +85,10 @@ impl Path {
         path.points[0] = at;
         path.len = 1;
         let (mut p, mut h) = (at, heading);
-        // ABI turns are clockwise arc-minutes.
-        let turn = |arcmin: i16| -(f64::from(arcmin) / 60.0).to_radians();
         for i in instructions {
             let end = match *i {
                 Instruction::Spin(a) | Instruction::HoldSpin(a) => {
-                    h += turn(a);
+                    h += turn_of(a);
                     continue;
                 }
                 Instruction::Strait(mm) => p + right_of(h) * f64::from(mm),
@@ -179,8 +177,14 @@ pub fn path_blocked(s: &Situation, from: DVec2, target: DVec2, clearance: f64) -
 }
 
 /// What a decision made now assumes, its action moving the robot to
-/// `target` or turning it to `face`.
-pub fn assume(s: &Situation, target: Option<DVec2>, face: Option<f64>, r: &Replanning) -> Assumed {
+/// `target` or turning it to `face`, by `instructions`.
+pub fn assume(
+    s: &Situation,
+    target: Option<DVec2>,
+    face: Option<f64>,
+    instructions: &[Instruction],
+    r: &Replanning,
+) -> Assumed {
     Assumed {
         ball: s.ball.map(|b| b.at),
         // A ball below `ball_static` is taken to stay put (its speed then is noise).
@@ -192,8 +196,8 @@ pub fn assume(s: &Situation, target: Option<DVec2>, face: Option<f64>, r: &Repla
         target,
         blocked: target.is_some_and(|t| path_blocked(s, s.me.at, t, r.replan_path_clearance)),
         face,
-        grabbing: false,
-        path: Path::default(),
+        grabbing: works_grabbers(instructions),
+        path: Path::trace(s.me.at, s.me.heading, instructions),
     }
 }
 
@@ -295,7 +299,7 @@ mod tests {
     fn a_ball_that_moves_past_the_param_is_a_departure() {
         let r = replanning();
         let s = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
-        let a = assume(&s, None, None, &r);
+        let a = assume(&s, None, None, &[], &r);
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), None);
         let s2 = at(DVec2::ZERO, Some(DVec2::new(590.0, 0.0)));
         assert_eq!(
@@ -308,7 +312,7 @@ mod tests {
             departed(&a, &s3, 0.0, 0.0, 0.0, &r),
             Some(Departure::BallMoved)
         );
-        let unseen = assume(&at(DVec2::ZERO, None), None, None, &r);
+        let unseen = assume(&at(DVec2::ZERO, None), None, None, &[], &r);
         assert_eq!(
             departed(&unseen, &s, 0.0, 0.0, 0.0, &r),
             Some(Departure::BallMoved)
@@ -326,7 +330,7 @@ mod tests {
         let mut s = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
         s.ball.as_mut().expect("ball").velocity = DVec2::new(-1000.0, 0.0);
         s.ball_moving = true;
-        let a = assume(&s, None, None, &r);
+        let a = assume(&s, None, None, &[], &r);
         // Half a second later it is 500 mm on, where it was expected.
         let on = at(DVec2::ZERO, Some(DVec2::new(10.0, 20.0)));
         assert_eq!(departed(&a, &on, 0.0, 0.0, 0.5, &r), None);
@@ -343,7 +347,7 @@ mod tests {
         let r = replanning();
         let target = DVec2::new(1000.0, 0.0);
         let s = at(DVec2::ZERO, None);
-        let a = assume(&s, Some(target), None, &r);
+        let a = assume(&s, Some(target), None, &[], &r);
         assert!(!a.blocked);
         let mut s2 = s.clone();
         s2.opponents.push(RobotFacts {
@@ -355,7 +359,7 @@ mod tests {
             Some(Departure::PathBlocked)
         );
         // Planned with the robot there already: not news.
-        let a2 = assume(&s2, Some(target), None, &r);
+        let a2 = assume(&s2, Some(target), None, &[], &r);
         assert!(a2.blocked);
         assert_eq!(departed(&a2, &s2, 0.0, 0.0, 0.0, &r), None);
         // Beside the target is not in the way.
@@ -415,8 +419,8 @@ mod tests {
     fn a_robot_off_its_path_is_a_departure() {
         let r = replanning();
         let s = at(DVec2::ZERO, None);
-        let mut a = assume(&s, Some(DVec2::new(0.0, -500.0)), None, &r);
-        a.path = Path::trace(DVec2::ZERO, 0.0, &[Instruction::Strait(500)]);
+        let slide = [Instruction::Strait(500)];
+        let a = assume(&s, Some(DVec2::new(0.0, -500.0)), None, &slide, &r);
         let on = at(DVec2::new(60.0, -300.0), None);
         assert_eq!(departed(&a, &on, 0.0, 0.0, 0.3, &r), None);
         // A turn stopped short: the slide goes off at a slant.
@@ -436,7 +440,7 @@ mod tests {
     fn reaching_the_target_early_is_a_departure_once() {
         let r = replanning();
         let target = DVec2::new(400.0, 0.0);
-        let a = assume(&at(DVec2::ZERO, None), Some(target), None, &r);
+        let a = assume(&at(DVec2::ZERO, None), Some(target), None, &[], &r);
         assert_eq!(
             departed(&a, &at(DVec2::new(300.0, 0.0), None), 0.0, 0.0, 0.0, &r),
             None
@@ -446,7 +450,13 @@ mod tests {
             Some(Departure::Arrived)
         );
         // A decision made at its target does not count arriving there.
-        let there = assume(&at(DVec2::new(390.0, 0.0), None), Some(target), None, &r);
+        let there = assume(
+            &at(DVec2::new(390.0, 0.0), None),
+            Some(target),
+            None,
+            &[],
+            &r,
+        );
         assert_eq!(
             departed(&there, &at(DVec2::new(395.0, 0.0), None), 0.0, 0.0, 0.0, &r),
             None
@@ -456,7 +466,7 @@ mod tests {
     #[test]
     fn a_turn_is_done_once_the_heading_is_near_and_still() {
         let r = replanning();
-        let a = assume(&at(DVec2::ZERO, None), None, Some(1.0), &r);
+        let a = assume(&at(DVec2::ZERO, None), None, Some(1.0), &[], &r);
         let mut s = at(DVec2::ZERO, None);
         s.me.heading = 0.5;
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), None, "not there yet");
@@ -478,13 +488,14 @@ mod tests {
     #[test]
     fn a_ball_moving_into_the_closing_grabbers_is_the_grab_not_news() {
         let r = replanning();
-        let mut a = assume(
+        let a = assume(
             &at(DVec2::ZERO, Some(DVec2::new(200.0, 0.0))),
             None,
             None,
+            &[Instruction::GrabberClose],
             &r,
         );
-        a.grabbing = true;
+        assert!(a.grabbing);
         let pulled_in = at(DVec2::ZERO, Some(DVec2::new(130.0, 60.0)));
         assert_eq!(departed(&a, &pulled_in, 0.0, 0.0, 0.0, &r), None);
         let missed = at(DVec2::ZERO, Some(DVec2::new(600.0, 0.0)));
@@ -501,6 +512,7 @@ mod tests {
             &at(DVec2::ZERO, None),
             Some(DVec2::new(500.0, 0.0)),
             None,
+            &[],
             &r,
         );
         let s = at(DVec2::new(300.0, 0.0), None);
@@ -511,7 +523,7 @@ mod tests {
             Some(Departure::Stopped)
         );
         // An order that moves nothing is not ended by stillness.
-        let brake = assume(&at(DVec2::ZERO, None), None, None, &r);
+        let brake = assume(&at(DVec2::ZERO, None), None, None, &[], &r);
         assert_eq!(departed(&brake, &s, 0.0, 5.0, 5.0, &r), None);
     }
 
@@ -530,6 +542,7 @@ mod tests {
             &at(DVec2::ZERO, None),
             Some(DVec2::new(400.0, 0.0)),
             None,
+            &[],
             &off,
         );
         let mut s = at(DVec2::new(400.0, 0.0), Some(DVec2::new(2000.0, 900.0)));

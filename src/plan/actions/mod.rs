@@ -6,7 +6,7 @@
 //! delay until its next decision. [`run_action`] is its system in Act: it
 //! takes the robots that chose that action this tick and writes their
 //! [`Decided`] order. Adding an action is one file here, one line in
-//! [`built_in!`]'s list (or [`AddAction::add_action`] from outside), and
+//! `built_in!`'s list (or [`AddAction::add_action`] from outside), and
 //! its `DEF`.
 
 use std::any::TypeId;
@@ -181,11 +181,7 @@ pub fn spin(turn: f64) -> Instruction {
     Instruction::Spin((-turn.to_degrees() * 60.0).round().clamp(-32768.0, 32767.0) as i16)
 }
 
-/// The team-frame turn (counter-clockwise radians) of ABI clockwise
-/// arc-minutes: the inverse of [`spin`].
-pub fn turn_of(arcmin: i16) -> f64 {
-    -(f64::from(arcmin) / 60.0).to_radians()
-}
+pub use super::geometry::turn_of;
 
 /// ABI STRAIT for a sideways move, mm to the right.
 pub fn strait(mm: f64) -> Instruction {

@@ -17,7 +17,7 @@ use crate::world::geometry::wrap_angle;
 /// done: of 78 shots in ten matches against `basic.ron` sent that way, 41
 /// left more than 10 degrees off their aim (docs/play.md, the eighth
 /// pass). A turn under 4 degrees
-/// ([`super::motion::SMALLEST_TURN`]) is left out.
+/// (`SMALLEST_TURN` of the actions' motion) is left out.
 pub struct ShootOpen;
 
 const KICK_TIME: usize = 0;
