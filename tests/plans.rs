@@ -93,7 +93,7 @@ fn the_seed_plan_follows_figure_3() {
 
 /// Each broken plan, the file and position of its error and words from its
 /// message (the file is the plan's own unless it names another).
-const INVALID: [(&str, &str, &str); 19] = [
+const INVALID: [(&str, &str, &str); 20] = [
     ("syntax_error", "8:9", "Expected comma"),
     ("unknown_action", "29:42", "did you mean `Wiggle`?"),
     (
@@ -177,6 +177,11 @@ const INVALID: [(&str, &str, &str); 19] = [
         "role `keeper` is played by no robot",
     ),
     (
+        "param_changes_unit",
+        "5:9",
+        "param `replan_arrived` is a time (S) here, but tests/plans/base.ron:32:9 gives it as a length (Mm)",
+    ),
+    (
         "extended_file_error",
         "broken/base.ron:6:22",
         "Unexpected variant named `Sec` in enum `Quantity`",
@@ -246,6 +251,32 @@ fn a_missing_param_is_an_error_not_zero() {
         .to_string();
     assert!(
         err.contains("interrupt 1: BallHeadingToOurGoal needs param `heading_to_goal`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_planner_param_of_the_wrong_unit_is_an_error_at_its_entry() {
+    // The planner fixes the units of its own params (timing, beliefs,
+    // replanning): the error points where the value is written, not at
+    // the start of `params`.
+    let text = std::fs::read_to_string("plans/common.ron")
+        .unwrap()
+        .replace("\"replan_arrived\": Mm(0),", "\"replan_arrived\": S(0.5),");
+    let line = text
+        .lines()
+        .position(|l| l.contains("\"replan_arrived\""))
+        .expect("the entry")
+        + 1;
+    let err = plan::compile(&text, "plans/common-seconds.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!("plans/common-seconds.ron:{line}:9: ")),
+        "{err}"
+    );
+    assert!(
+        err.contains("the planner's replanning needs param `replan_arrived` as a length (Mm), but it is a time (S)"),
         "{err}"
     );
 }

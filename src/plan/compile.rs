@@ -189,21 +189,38 @@ pub fn compile_files(
             {
                 return Err(ctx.error(file, f.spans.params[name], format!("param `{name}` {why}")));
             }
+            // An extending file replaces a param's value, never its unit:
+            // every use was written for the unit the base gave it.
+            if let Some(&(was, _, base)) = ctx.params.get(name.as_str())
+                && was != kind
+            {
+                let (line, column) = files[base].source.position(files[base].spans.params[name]);
+                return Err(ctx.error(
+                    file,
+                    f.spans.params[name],
+                    format!(
+                        "param `{name}` is {} here, but {}:{line}:{column} gives it as {}; a plan that extends another keeps each param's unit",
+                        kind.unit(),
+                        files[base].source.origin,
+                        was.unit()
+                    ),
+                ));
+            }
             ctx.params.insert(name.as_str(), (kind, value, file));
         }
     }
     let params_at = files[last].spans.section("params");
     let mut timing = [0.0; 18];
     for (slot, (name, kind)) in timing.iter_mut().zip(Timing::PARAMS) {
-        *slot = ctx.need(name, kind, last, params_at, "the planner's timing")?;
+        *slot = ctx.need_own(name, kind, last, params_at, "the planner's timing")?;
     }
     let mut beliefs = [0.0; 11];
     for (slot, (name, kind)) in beliefs.iter_mut().zip(Beliefs::PARAMS) {
-        *slot = ctx.need(name, kind, last, params_at, "the planner's beliefs")?;
+        *slot = ctx.need_own(name, kind, last, params_at, "the planner's beliefs")?;
     }
     let mut replanning = [0.0; Replanning::PARAMS.len()];
     for (slot, (name, kind)) in replanning.iter_mut().zip(Replanning::PARAMS) {
-        *slot = ctx.need(name, kind, last, params_at, "the planner's replanning")?;
+        *slot = ctx.need_own(name, kind, last, params_at, "the planner's replanning")?;
     }
 
     let goal_specs = merge(files, |f| &f.spec.goals);

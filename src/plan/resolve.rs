@@ -120,6 +120,39 @@ impl Ctx<'_> {
         }
     }
 
+    /// As [`Ctx::need`], for a param whose unit the planner fixes: one of
+    /// the wrong unit is an error at the param's own entry, where the
+    /// value was written, not at `at`.
+    pub fn need_own(
+        &self,
+        name: &str,
+        kind: Kind,
+        file: usize,
+        at: usize,
+        user: &str,
+    ) -> Result<f64, AssetError> {
+        match self.params.get(name) {
+            Some(&(k, _, set)) if k != kind => {
+                let entry = self.files[set]
+                    .spans
+                    .params
+                    .get(name)
+                    .copied()
+                    .unwrap_or(at);
+                Err(self.error(
+                    set,
+                    entry,
+                    format!(
+                        "{user} needs param `{name}` as {}, but it is {}",
+                        kind.unit(),
+                        k.unit()
+                    ),
+                ))
+            }
+            _ => self.need(name, kind, file, at, user),
+        }
+    }
+
     /// A numeric argument: a value in place, or a param's name.
     pub fn arg(
         &self,
