@@ -2,7 +2,7 @@
 //!
 //! - [`spec`]: serde types mirroring `plans/*.ron`;
 //! - [`files`], [`source`]: reading a plan and its `extends` chain, and positions in them;
-//! - [`compile`], [`resolve`]: names resolved, units and coverage checked, every value typed;
+//! - [`mod@compile`], [`resolve`]: names resolved, units and coverage checked, every value typed;
 //! - [`vocabulary`], [`params`]: the actions and their arguments; the timing and beliefs;
 //! - [`logic`]: compiled preconditions and the coverage checks;
 //! - [`situation`]: what a robot's planner knows this tick, and which preconditions hold;

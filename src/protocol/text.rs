@@ -4,7 +4,7 @@
 //! GRABBER_CLOSE`: instructions separated by `;` or new lines, names in any
 //! case, arguments as whole numbers in ABI units (ms, mm, arc-minutes). A
 //! unit may follow the number: `ms`, `mm`, `arcmin`, or for SPIN `deg` (so
-//! `SPIN 90deg` is `SPIN 5400`). [`format`] writes the canonical form back,
+//! `SPIN 90deg` is `SPIN 5400`). [`format()`] writes the canonical form back,
 //! which [`parse`] reads again to the same instructions.
 
 use super::TextError;

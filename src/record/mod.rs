@@ -1,6 +1,6 @@
 //! Recording a match to MCAP: detections, the world, game state, decisions, radio, log lines and camera frames on one file, readable while it grows.
 //!
-//! [`file`] is the writer and its rules (a chunk a second, a full disk
+//! [`mod@file`] is the writer and its rules (a chunk a second, a full disk
 //! stops the recording and not the match), [`channels`] the topics and
 //! their messages, [`scene`] the Foxglove 3D scene, [`plugin`] the
 //! recorder and [`systems`] what it writes each tick; [`read`] reads a

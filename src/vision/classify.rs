@@ -119,7 +119,7 @@ fn zeroed<const N: usize>() -> Box<[u8; N]> {
 /// pink. 16 MiB, indexed by `b << 16 | g << 8 | r`, behind a coarse table
 /// of 8 x 8 x 8 colour cells (32 KiB, so it stays in the first-level
 /// cache): a cell whose colours all have the same classes holds them, the
-/// rest [`MIXED`], which sends the lookup on to the full table. Most of a
+/// rest `MIXED`, which sends the lookup on to the full table. Most of a
 /// frame is the pitch, in cells of no class, and never reaches the big one.
 pub struct ColourTable {
     // Boxed arrays, so that an index made of the pixel's bits needs no
