@@ -49,6 +49,36 @@ fn the_same_seed_plays_the_same_match() {
 }
 
 #[test]
+fn every_kick_counts_and_only_a_kick_at_their_goal_is_a_shot() {
+    use tractor_crab::world::PlateColor;
+    let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
+    run(&mut m, 1.0);
+    let before = (m.stats.kicks, m.stats.shots);
+    let blue = m.slot(TeamColor::Blue, PlateColor::Pink);
+    let yellow = m.slot(TeamColor::Yellow, PlateColor::Pink);
+    // The ball as a kick leaves it, then one physics step for it to count.
+    let kick = |m: &mut Match, slot: usize, vel: DVec2| {
+        m.place_ball(DVec2::new(0.0, 0.0), vel);
+        m.robots[slot].kicks += 1;
+        m.tick();
+    };
+    // Blue attacks the right goal in the first half: a shot.
+    kick(&mut m, blue, DVec2::new(2500.0, 100.0));
+    // Blue across the pitch, and yellow at its own goal: kicks only.
+    kick(&mut m, blue, DVec2::new(300.0, 2500.0));
+    kick(&mut m, yellow, DVec2::new(2500.0, 0.0));
+    let kicks = [
+        m.stats.kicks[0] - before.0[0],
+        m.stats.kicks[1] - before.0[1],
+    ];
+    let shots = [
+        m.stats.shots[0] - before.1[0],
+        m.stats.shots[1] - before.1[1],
+    ];
+    assert_eq!((kicks, shots), ([2, 1], [1, 0]), "{:?}", m.stats);
+}
+
+#[test]
 fn a_goal_is_scored_and_the_conceding_team_kicks_off() {
     let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
     run(&mut m, 1.0);

@@ -18,7 +18,7 @@ use glam::DVec2;
 use super::camera::{Camera, CameraMode, Seen};
 use super::params::SimParams;
 use super::physics::Physics;
-use super::referee::{Call, Referee, index, other};
+use super::referee::{Call, Referee, heading_into_goal, index, other};
 use super::robot::SimRobot;
 use crate::app::{MatchSetup, add_match_plugins};
 use crate::comms::faults::Faults;
@@ -107,6 +107,9 @@ pub struct MatchStats {
     /// Goals scored.
     pub goals: [u32; 2],
     /// Kicks that sent the ball off.
+    pub kicks: [u32; 2],
+    /// Of those, the kicks at the other team's goal: the ball's line, as
+    /// it left, met the goal mouth.
     pub shots: [u32; 2],
     /// Balls coming at the team's goal stopped or turned by its defender.
     pub saves: [u32; 2],
@@ -455,9 +458,18 @@ impl Match {
         let ball = self.physics.ball_at();
         let vel = self.physics.ball_velocity();
         let reach = self.physics.touch_reach();
+        let l = self.pitch.spec.length / 2.0;
+        let g = self.pitch.spec.goal_mouth / 2.0;
         for (k, r) in self.robots.iter().enumerate() {
             if r.kicks > self.kicks_seen[k] {
-                self.stats.shots[index(self.plates[k].0)] += r.kicks - self.kicks_seen[k];
+                let team = self.plates[k].0;
+                self.stats.kicks[index(team)] += r.kicks - self.kicks_seen[k];
+                // A shot is a kick at the other team's goal mouth.
+                if heading_into_goal(ball, vel, l, g)
+                    .is_some_and(|side| self.referee.defender_of(side) != team)
+                {
+                    self.stats.shots[index(team)] += 1;
+                }
                 self.kicks_seen[k] = r.kicks;
                 self.last_touch = Some(k);
                 self.last_kicked = true;
@@ -478,17 +490,11 @@ impl Match {
             }
         }
         // A ball moving fast at a goal mouth is a threat until it stops or turns.
-        let l = self.pitch.spec.length / 2.0;
-        let g = self.pitch.spec.goal_mouth / 2.0;
         let held = self.physics.robots().iter().any(|r| r.holds);
-        let coming = if vel.x.abs() > 300.0 && !held {
-            let side = if vel.x < 0.0 { Side::Left } else { Side::Right };
-            let goal_x = if vel.x < 0.0 { -l } else { l };
-            let t = (goal_x - ball.x) / vel.x;
-            let y = ball.y + vel.y * t;
-            (t > 0.0 && y.abs() < g).then_some(side)
-        } else {
+        let coming = if held {
             None
+        } else {
+            heading_into_goal(ball, vel, l, g)
         };
         // One threat per approach: it stays saved until the ball stops coming.
         self.threat = match (coming, self.threat) {

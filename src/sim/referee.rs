@@ -67,6 +67,24 @@ pub fn index(t: TeamColor) -> usize {
     }
 }
 
+/// The goal a ball at `at` moving at `vel` (mm, mm/s) is heading into,
+/// on a pitch `half_length` long each side of the centre with mouths
+/// `half_mouth` each side of the axis: its line meets that goal's mouth
+/// ahead, and it moves along the pitch faster than 300 mm/s.
+pub fn heading_into_goal(at: DVec2, vel: DVec2, half_length: f64, half_mouth: f64) -> Option<Side> {
+    if vel.x.abs() <= 300.0 {
+        return None;
+    }
+    let (side, goal_x) = if vel.x < 0.0 {
+        (Side::Left, -half_length)
+    } else {
+        (Side::Right, half_length)
+    };
+    let t = (goal_x - at.x) / vel.x;
+    let y = at.y + vel.y * t;
+    (t > 0.0 && y.abs() < half_mouth).then_some(side)
+}
+
 impl Referee {
     /// A referee for halves of `half_s` seconds, `left` defending the left goal.
     pub fn new(pitch: &Pitch, half_s: f64, left: TeamColor) -> Referee {
@@ -141,6 +159,26 @@ impl Referee {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_ball_heads_into_the_goal_its_line_meets() {
+        let at = DVec2::new(0.0, 0.0);
+        let go = |vel: DVec2| heading_into_goal(at, vel, 1455.0, 325.0);
+        assert_eq!(go(DVec2::new(2500.0, 0.0)), Some(Side::Right));
+        assert_eq!(go(DVec2::new(-2500.0, 400.0)), Some(Side::Left));
+        // Wide of the post, too slow, or across the pitch: none.
+        assert_eq!(go(DVec2::new(2500.0, 700.0)), None);
+        assert_eq!(go(DVec2::new(250.0, 0.0)), None);
+        assert_eq!(go(DVec2::new(100.0, 2500.0)), None);
+        // Past the goal line already, moving on: not ahead.
+        let past = heading_into_goal(
+            DVec2::new(1500.0, 0.0),
+            DVec2::new(2500.0, 0.0),
+            1455.0,
+            325.0,
+        );
+        assert_eq!(past, None);
+    }
 
     #[test]
     fn goals_count_for_the_team_not_defending_that_goal_and_halves_switch() {

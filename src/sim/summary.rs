@@ -58,6 +58,8 @@ pub struct Summary {
     /// Of our own goals, those our defender touched last.
     pub own_goals_by_defender: u32,
     /// Our kicks.
+    pub kicks: u32,
+    /// Of those, the kicks at their goal (the ball's line met the mouth).
     pub shots: u32,
     /// Balls at our goal our defender stopped or turned.
     pub saves: u32,
@@ -85,6 +87,7 @@ impl Summary {
             }
             s.goals_for += m.goals[u];
             s.goals_against += m.goals[t];
+            s.kicks += m.kicks[u];
             s.shots += m.shots[u];
             s.saves += m.saves[u];
             s.own_goals += m.own_goals[u];
@@ -157,7 +160,10 @@ impl Summary {
                     self.own_goals, self.own_goals_per_match, self.own_goals_by_defender
                 ),
             ),
-            ("shots", self.shots.to_string()),
+            (
+                "kicks",
+                format!("{} ({} shots at their goal)", self.kicks, self.shots),
+            ),
             ("saves by our defender", self.saves.to_string()),
             ("possession", format!("{:.0}%", self.possession * 100.0)),
             (
@@ -228,6 +234,8 @@ mod tests {
             goals: [3, 1],
             own_goals: [0, 1],
             sources: [scored, GoalSources::default()],
+            kicks: [7, 4],
+            shots: [5, 1],
             ..MatchStats::default()
         };
         let b = MatchStats {
@@ -245,6 +253,9 @@ mod tests {
         // The same match seen from yellow is a loss.
         let y = Summary::of(&[(a, TeamColor::Yellow)]);
         assert_eq!((y.won, y.lost, y.goals_for), (0, 1, 1));
-        assert!(s.table(TeamColor::Blue).contains("win rate (95% Wilson)"));
+        assert_eq!((s.kicks, s.shots), (7, 5));
+        let table = s.table(TeamColor::Blue);
+        assert!(table.contains("win rate (95% Wilson)"));
+        assert!(table.contains("7 (5 shots at their goal)"), "{table}");
     }
 }
