@@ -94,15 +94,7 @@ impl Ctx<'_> {
     ) -> Result<f64, AssetError> {
         match self.params.get(name) {
             Some((k, v, _)) if *k == kind => Ok(*v),
-            Some((k, ..)) => Err(self.error(
-                file,
-                at,
-                format!(
-                    "{user} needs param `{name}` as {}, but it is {}",
-                    kind.unit(),
-                    k.unit()
-                ),
-            )),
+            Some((k, ..)) => Err(self.wrong_unit(file, at, user, name, kind, *k)),
             None => {
                 let known: Vec<&str> = self.params.keys().copied().collect();
                 let hint = crate::suggest::nearest(name, &known)
@@ -118,6 +110,28 @@ impl Ctx<'_> {
                 ))
             }
         }
+    }
+
+    /// `user` needs param `name` as `kind`, but it is `is`: the error at
+    /// an offset of a file.
+    fn wrong_unit(
+        &self,
+        file: usize,
+        at: usize,
+        user: &str,
+        name: &str,
+        kind: Kind,
+        is: Kind,
+    ) -> AssetError {
+        self.error(
+            file,
+            at,
+            format!(
+                "{user} needs param `{name}` as {}, but it is {}",
+                kind.unit(),
+                is.unit()
+            ),
+        )
     }
 
     /// As [`Ctx::need`], for a param whose unit the planner fixes: one of
@@ -139,15 +153,7 @@ impl Ctx<'_> {
                     .get(name)
                     .copied()
                     .unwrap_or(at);
-                Err(self.error(
-                    set,
-                    entry,
-                    format!(
-                        "{user} needs param `{name}` as {}, but it is {}",
-                        kind.unit(),
-                        k.unit()
-                    ),
-                ))
+                Err(self.wrong_unit(set, entry, user, name, kind, k))
             }
             _ => self.need(name, kind, file, at, user),
         }
