@@ -194,14 +194,13 @@ pub fn compile_files(
             if let Some(&(was, _, base)) = ctx.params.get(name.as_str())
                 && was != kind
             {
-                let (line, column) = files[base].source.position(files[base].spans.params[name]);
+                let there = files[base].source.place(files[base].spans.params[name]);
                 return Err(ctx.error(
                     file,
                     f.spans.params[name],
                     format!(
-                        "param `{name}` is {} here, but {}:{line}:{column} gives it as {}; a plan that extends another keeps each param's unit",
+                        "param `{name}` is {} here, but {there} gives it as {}; a plan that extends another keeps each param's unit",
                         kind.unit(),
-                        files[base].source.origin,
                         was.unit()
                     ),
                 ));

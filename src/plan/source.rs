@@ -41,6 +41,12 @@ impl Source {
         (line, column + 1)
     }
 
+    /// Where an offset is, as messages name a place: `origin:line:column`.
+    pub fn place(&self, offset: usize) -> String {
+        let (line, column) = self.position(offset);
+        format!("{}:{line}:{column}", self.origin)
+    }
+
     /// The offset of the first occurrence of `needle` as a whole word, at or
     /// after `from` and outside `//` comments; `from` when there is none.
     pub fn find(&self, needle: &str, from: usize) -> usize {
@@ -90,6 +96,7 @@ mod tests {
         assert_eq!(s.position(s.text.find('x').unwrap()), (2, 4));
         assert_eq!(s.position(s.text.find("end").unwrap()), (4, 1));
         assert_eq!(s.position(10_000), (4, 4));
+        assert_eq!(s.place(s.text.find('x').unwrap()), "p.ron:2:4");
     }
 
     #[test]
