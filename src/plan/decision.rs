@@ -144,8 +144,6 @@ pub struct Memory {
     /// Where this decision's action moves the robot (set by the action,
     /// taken when the decision is recorded): the replanning target.
     pub target: Option<DVec2>,
-    /// The heading a turn-only action turns the robot to (taken likewise).
-    pub face: Option<f64>,
     /// Whether the wheels may be slowed: a packet has set SPD_SET below
     /// 255. From then on every packet starts at full power, since the one
     /// that restored it may have been superseded before it ran

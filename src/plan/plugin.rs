@@ -117,7 +117,6 @@ pub fn attach_planner(
                 threshold: timing.threshold(),
                 wiggle_right: true,
                 target: None,
-                face: None,
                 slowed: false,
             },
             Situation::default(),
@@ -399,7 +398,6 @@ pub fn record_decisions(
         clock.assumed = super::replan::assume(
             situation,
             memory.target.take(),
-            memory.face.take(),
             &order.instructions,
             &plan.replanning,
         );

@@ -21,6 +21,11 @@
 //!   where none was at the decision (one already there was planned around);
 //! - the robot got within `replan_arrived` of its target: the action is
 //!   done early;
+//! - a packet that only turns the robot has turned it to within
+//!   `replan_turned` of the heading it aims at, and the heading is still
+//!   (the heading is read off the instructions, as the path is);
+//! - the robot has stood still for `replan_still` since its motion had
+//!   time to start: the motion is over, whatever its delay says;
 //! - the robot is more than `replan_off_course` from the [`Path`] its
 //!   instructions trace. The firmware runs its moves by dead reckoning: a
 //!   turn stopped short against a robot or a wall counts as done while the
@@ -122,6 +127,23 @@ impl Path {
     }
 }
 
+/// The heading a packet that only turns the robot leaves it at, from
+/// `heading`; `None` when it does anything else as well (a move, a kick
+/// after the turn), or nothing.
+pub fn turned_to(heading: f64, instructions: &[Instruction]) -> Option<f64> {
+    let mut turned = None;
+    for i in instructions {
+        match *i {
+            Instruction::Spin(a) | Instruction::HoldSpin(a) => {
+                turned = Some(turned.unwrap_or(heading) + turn_of(a));
+            }
+            Instruction::SpdSet(_) => {}
+            _ => return None,
+        }
+    }
+    turned.map(crate::world::geometry::wrap_angle)
+}
+
 /// Whether `instructions` close the grabbers, or do nothing but open them:
 /// what [`Assumed::grabbing`] means.
 pub fn works_grabbers(instructions: &[Instruction]) -> bool {
@@ -177,11 +199,10 @@ pub fn path_blocked(s: &Situation, from: DVec2, target: DVec2, clearance: f64) -
 }
 
 /// What a decision made now assumes, its action moving the robot to
-/// `target` or turning it to `face`, by `instructions`.
+/// `target` by `instructions` (or only turning it, when they only turn).
 pub fn assume(
     s: &Situation,
     target: Option<DVec2>,
-    face: Option<f64>,
     instructions: &[Instruction],
     r: &Replanning,
 ) -> Assumed {
@@ -195,7 +216,7 @@ pub fn assume(
         from: s.me.at,
         target,
         blocked: target.is_some_and(|t| path_blocked(s, s.me.at, t, r.replan_path_clearance)),
-        face,
+        face: turned_to(s.me.heading, instructions),
         grabbing: works_grabbers(instructions),
         path: Path::trace(s.me.at, s.me.heading, instructions),
     }
@@ -241,9 +262,13 @@ pub fn departed(
             return Some(Departure::Turned);
         }
     }
-    // Standing still after the motion had time to start: it is over.
-    let moves = assumed.target.is_some() || assumed.face.is_some();
-    if moves && r.replan_still > 0.0 && still >= r.replan_still && since >= 2.0 * r.replan_still {
+    // Standing still after the motion had time to start: it is over. (Not
+    // a turn's: a robot turning on the spot stands still throughout.)
+    if assumed.target.is_some()
+        && r.replan_still > 0.0
+        && still >= r.replan_still
+        && since >= 2.0 * r.replan_still
+    {
         return Some(Departure::Stopped);
     }
     let off = r.replan_off_course > 0.0
@@ -299,7 +324,7 @@ mod tests {
     fn a_ball_that_moves_past_the_param_is_a_departure() {
         let r = replanning();
         let s = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
-        let a = assume(&s, None, None, &[], &r);
+        let a = assume(&s, None, &[], &r);
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), None);
         let s2 = at(DVec2::ZERO, Some(DVec2::new(590.0, 0.0)));
         assert_eq!(
@@ -312,7 +337,7 @@ mod tests {
             departed(&a, &s3, 0.0, 0.0, 0.0, &r),
             Some(Departure::BallMoved)
         );
-        let unseen = assume(&at(DVec2::ZERO, None), None, None, &[], &r);
+        let unseen = assume(&at(DVec2::ZERO, None), None, &[], &r);
         assert_eq!(
             departed(&unseen, &s, 0.0, 0.0, 0.0, &r),
             Some(Departure::BallMoved)
@@ -330,7 +355,7 @@ mod tests {
         let mut s = at(DVec2::ZERO, Some(DVec2::new(500.0, 0.0)));
         s.ball.as_mut().expect("ball").velocity = DVec2::new(-1000.0, 0.0);
         s.ball_moving = true;
-        let a = assume(&s, None, None, &[], &r);
+        let a = assume(&s, None, &[], &r);
         // Half a second later it is 500 mm on, where it was expected.
         let on = at(DVec2::ZERO, Some(DVec2::new(10.0, 20.0)));
         assert_eq!(departed(&a, &on, 0.0, 0.0, 0.5, &r), None);
@@ -347,7 +372,7 @@ mod tests {
         let r = replanning();
         let target = DVec2::new(1000.0, 0.0);
         let s = at(DVec2::ZERO, None);
-        let a = assume(&s, Some(target), None, &[], &r);
+        let a = assume(&s, Some(target), &[], &r);
         assert!(!a.blocked);
         let mut s2 = s.clone();
         s2.opponents.push(RobotFacts {
@@ -359,7 +384,7 @@ mod tests {
             Some(Departure::PathBlocked)
         );
         // Planned with the robot there already: not news.
-        let a2 = assume(&s2, Some(target), None, &[], &r);
+        let a2 = assume(&s2, Some(target), &[], &r);
         assert!(a2.blocked);
         assert_eq!(departed(&a2, &s2, 0.0, 0.0, 0.0, &r), None);
         // Beside the target is not in the way.
@@ -420,7 +445,7 @@ mod tests {
         let r = replanning();
         let s = at(DVec2::ZERO, None);
         let slide = [Instruction::Strait(500)];
-        let a = assume(&s, Some(DVec2::new(0.0, -500.0)), None, &slide, &r);
+        let a = assume(&s, Some(DVec2::new(0.0, -500.0)), &slide, &r);
         let on = at(DVec2::new(60.0, -300.0), None);
         assert_eq!(departed(&a, &on, 0.0, 0.0, 0.3, &r), None);
         // A turn stopped short: the slide goes off at a slant.
@@ -440,7 +465,7 @@ mod tests {
     fn reaching_the_target_early_is_a_departure_once() {
         let r = replanning();
         let target = DVec2::new(400.0, 0.0);
-        let a = assume(&at(DVec2::ZERO, None), Some(target), None, &[], &r);
+        let a = assume(&at(DVec2::ZERO, None), Some(target), &[], &r);
         assert_eq!(
             departed(&a, &at(DVec2::new(300.0, 0.0), None), 0.0, 0.0, 0.0, &r),
             None
@@ -450,13 +475,7 @@ mod tests {
             Some(Departure::Arrived)
         );
         // A decision made at its target does not count arriving there.
-        let there = assume(
-            &at(DVec2::new(390.0, 0.0), None),
-            Some(target),
-            None,
-            &[],
-            &r,
-        );
+        let there = assume(&at(DVec2::new(390.0, 0.0), None), Some(target), &[], &r);
         assert_eq!(
             departed(&there, &at(DVec2::new(395.0, 0.0), None), 0.0, 0.0, 0.0, &r),
             None
@@ -466,13 +485,40 @@ mod tests {
     #[test]
     fn a_turn_is_done_once_the_heading_is_near_and_still() {
         let r = replanning();
-        let a = assume(&at(DVec2::ZERO, None), None, Some(1.0), &[], &r);
+        // SPIN -3438 arc-minutes: a turn of 1.0 rad anticlockwise.
+        let a = assume(
+            &at(DVec2::ZERO, None),
+            None,
+            &[Instruction::Spin(-3438)],
+            &r,
+        );
+        assert!((a.face.expect("a turn-only packet") - 1.0).abs() < 1e-3);
         let mut s = at(DVec2::ZERO, None);
         s.me.heading = 0.5;
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), None, "not there yet");
         s.me.heading = 0.95;
         assert_eq!(departed(&a, &s, 0.05, 0.0, 0.0, &r), None, "still turning");
         assert_eq!(departed(&a, &s, 0.0, 0.0, 0.0, &r), Some(Departure::Turned));
+    }
+
+    #[test]
+    fn only_a_packet_that_only_turns_aims_at_a_heading() {
+        use Instruction::*;
+        // SPIN 5400 arc-minutes is 90 degrees clockwise.
+        let h = turned_to(0.5, &[Spin(5400)]).expect("a turn");
+        assert!(
+            (h - (0.5 - std::f64::consts::FRAC_PI_2)).abs() < 1e-9,
+            "{h}"
+        );
+        let h = turned_to(0.0, &[SpdSet(255), HoldSpin(-5400), Spin(-5400)]).expect("turns");
+        assert!(
+            (h.abs() - std::f64::consts::PI).abs() < 1e-9,
+            "wrapped: {h}"
+        );
+        assert_eq!(turned_to(0.0, &[Spin(600), Strait(300)]), None);
+        assert_eq!(turned_to(0.0, &[HoldSpin(600), Kick(100)]), None);
+        assert_eq!(turned_to(0.0, &[SpdSet(255)]), None);
+        assert_eq!(turned_to(0.0, &[]), None);
     }
 
     #[test]
@@ -490,7 +536,6 @@ mod tests {
         let r = replanning();
         let a = assume(
             &at(DVec2::ZERO, Some(DVec2::new(200.0, 0.0))),
-            None,
             None,
             &[Instruction::GrabberClose],
             &r,
@@ -511,7 +556,6 @@ mod tests {
         let a = assume(
             &at(DVec2::ZERO, None),
             Some(DVec2::new(500.0, 0.0)),
-            None,
             &[],
             &r,
         );
@@ -523,7 +567,7 @@ mod tests {
             Some(Departure::Stopped)
         );
         // An order that moves nothing is not ended by stillness.
-        let brake = assume(&at(DVec2::ZERO, None), None, None, &[], &r);
+        let brake = assume(&at(DVec2::ZERO, None), None, &[], &r);
         assert_eq!(departed(&brake, &s, 0.0, 5.0, 5.0, &r), None);
     }
 
@@ -541,7 +585,6 @@ mod tests {
         let a = assume(
             &at(DVec2::ZERO, None),
             Some(DVec2::new(400.0, 0.0)),
-            None,
             &[],
             &off,
         );

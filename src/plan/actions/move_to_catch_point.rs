@@ -339,6 +339,5 @@ mod tests {
         let t = m.target.expect("target");
         assert!((t.distance(ball) - 200.0).abs() < 1e-6, "{t}");
         assert!(t.normalize().dot((ball - t).normalize()).abs() < 1e-6);
-        assert!(m.face.is_none());
     }
 }

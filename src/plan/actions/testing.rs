@@ -21,7 +21,6 @@ pub fn memory() -> Memory {
         threshold: timing().threshold(),
         wiggle_right: true,
         target: None,
-        face: None,
         slowed: false,
     }
 }
