@@ -1,6 +1,7 @@
 //! The simulator: whole matches with the production control loop, the
 //! referee, drills and scenarios. Time is simulated: nothing here sleeps.
 
+use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use std::process::Command;
 
@@ -76,6 +77,45 @@ fn every_kick_counts_and_only_a_kick_at_their_goal_is_a_shot() {
         m.stats.shots[1] - before.1[1],
     ];
     assert_eq!((kicks, shots), ([2, 1], [1, 0]), "{:?}", m.stats);
+}
+
+#[test]
+fn an_own_goal_from_a_ball_already_going_in_is_counted_apart() {
+    let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
+    run(&mut m, 0.1);
+    // Blue defends the left goal in the first half. Before the first
+    // decision (4 s in), its defender stands side-on in front of it, and a
+    // ball at 1.5 m/s on its way in glances off the defender's back and
+    // still goes in: blue's touch last, but the ball was going in already.
+    let l = m.pitch().spec.length / 2.0;
+    let plate = tractor_crab::world::WorldParams::default().defender_plate;
+    let defender = m.slot(TeamColor::Blue, plate);
+    m.physics
+        .place_robot(defender, DVec2::new(-l + 250.0, 298.0), FRAC_PI_2);
+    m.place_ball(DVec2::new(-l + 450.0, 150.0), DVec2::new(-1500.0, 0.0));
+    let calls = run(&mut m, 0.8);
+    assert!(
+        calls.contains(&Call::Goal {
+            scorer: TeamColor::Yellow,
+            into: Side::Left
+        }),
+        "{calls:?}, the ball at {}",
+        m.physics.ball_at()
+    );
+    assert_eq!(m.stats.own_goals, [1, 0], "{:?}", m.stats);
+    assert_eq!(m.stats.own_goals_by_defender, [1, 0]);
+    assert_eq!(m.stats.own_goals_going_in, [1, 0]);
+    // The same ball, the defender out of its way: yellow's goal, and no
+    // own goal at all.
+    let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
+    run(&mut m, 0.1);
+    m.physics
+        .place_robot(defender, DVec2::new(-l + 400.0, 600.0), FRAC_PI_2);
+    m.place_ball(DVec2::new(-l + 600.0, 0.0), DVec2::new(-1500.0, 0.0));
+    run(&mut m, 0.5);
+    assert_eq!(m.stats.goals, [0, 1]);
+    assert_eq!(m.stats.own_goals, [0, 0]);
+    assert_eq!(m.stats.own_goals_going_in, [0, 0]);
 }
 
 #[test]

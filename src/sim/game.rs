@@ -117,6 +117,10 @@ pub struct MatchStats {
     pub own_goals: [u32; 2],
     /// Of those, the ones its defender touched last.
     pub own_goals_by_defender: [u32; 2],
+    /// Of those, the ones already going in when the team's robot first
+    /// touched the ball (a shot or a push of the other team's, turned but
+    /// not stopped).
+    pub own_goals_going_in: [u32; 2],
     /// What each team's goals came from.
     pub sources: [GoalSources; 2],
     /// Seconds the team last touched the ball.
@@ -164,6 +168,9 @@ pub struct Match {
     last_touch: Option<usize>,
     /// Whether the last touch was a kick.
     last_kicked: bool,
+    /// Whether the ball was coming at the toucher's own goal as the last
+    /// touch began.
+    last_going_in: bool,
     kicks_seen: [u32; 4],
     /// A kickoff to call, when, and by whom.
     pending_kickoff: Option<(u64, TeamColor)>,
@@ -286,6 +293,7 @@ impl Match {
             stats: MatchStats::default(),
             last_touch: None,
             last_kicked: false,
+            last_going_in: false,
             kicks_seen: [0; 4],
             pending_kickoff: None,
             threat: None,
@@ -473,6 +481,7 @@ impl Match {
                 self.kicks_seen[k] = r.kicks;
                 self.last_touch = Some(k);
                 self.last_kicked = true;
+                self.last_going_in = false;
             } else if self.physics.touches(r.body, reach) {
                 // A defender meeting a ball that came at its own goal saves it.
                 if let Some((side, false)) = self.threat
@@ -485,6 +494,10 @@ impl Match {
                 // Touching the ball just kicked is the same kick going on.
                 if self.last_touch != Some(k) {
                     self.last_kicked = false;
+                    // The threat is the last step's: the ball as it came.
+                    self.last_going_in = self.threat.is_some_and(|(side, _)| {
+                        self.referee.defender_of(side) == self.plates[k].0
+                    });
                 }
                 self.last_touch = Some(k);
             }
@@ -519,6 +532,9 @@ impl Match {
                         self.stats.own_goals[index(conceding)] += 1;
                         if self.plates[k].1 == self.defender_plate {
                             self.stats.own_goals_by_defender[index(conceding)] += 1;
+                        }
+                        if self.last_going_in {
+                            self.stats.own_goals_going_in[index(conceding)] += 1;
                         }
                     }
                     Some(_) if self.last_kicked => source.shot += 1,

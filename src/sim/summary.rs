@@ -57,6 +57,9 @@ pub struct Summary {
     pub own_goals_per_match: f64,
     /// Of our own goals, those our defender touched last.
     pub own_goals_by_defender: u32,
+    /// Of our own goals, those already going in when our robot first
+    /// touched the ball.
+    pub own_goals_going_in: u32,
     /// Our kicks.
     pub kicks: u32,
     /// Of those, the kicks at their goal (the ball's line met the mouth).
@@ -92,6 +95,7 @@ impl Summary {
             s.saves += m.saves[u];
             s.own_goals += m.own_goals[u];
             s.own_goals_by_defender += m.own_goals_by_defender[u];
+            s.own_goals_going_in += m.own_goals_going_in[u];
             add(&mut s.scored_from, m.sources[u]);
             add(&mut s.conceded_from, m.sources[t]);
             let total = m.possession_s[0] + m.possession_s[1];
@@ -156,8 +160,11 @@ impl Summary {
             (
                 "own goals",
                 format!(
-                    "{} ({:.2} per match, {} by our defender)",
-                    self.own_goals, self.own_goals_per_match, self.own_goals_by_defender
+                    "{} ({:.2} per match, {} by our defender, {} going in already)",
+                    self.own_goals,
+                    self.own_goals_per_match,
+                    self.own_goals_by_defender,
+                    self.own_goals_going_in
                 ),
             ),
             (
@@ -242,6 +249,7 @@ mod tests {
             goals: [0, 2],
             own_goals: [1, 0],
             own_goals_by_defender: [1, 0],
+            own_goals_going_in: [1, 0],
             ..MatchStats::default()
         };
         let s = Summary::of(&[(a.clone(), TeamColor::Blue), (b, TeamColor::Blue)]);
@@ -257,5 +265,10 @@ mod tests {
         let table = s.table(TeamColor::Blue);
         assert!(table.contains("win rate (95% Wilson)"));
         assert!(table.contains("7 (5 shots at their goal)"), "{table}");
+        assert_eq!(s.own_goals_going_in, 1);
+        assert!(
+            table.contains("1 by our defender, 1 going in already"),
+            "{table}"
+        );
     }
 }
