@@ -117,9 +117,9 @@ pub struct MatchStats {
     pub own_goals: [u32; 2],
     /// Of those, the ones its defender touched last.
     pub own_goals_by_defender: [u32; 2],
-    /// Of those, the ones already going in when the team's robot first
-    /// touched the ball (a shot or a push of the other team's, turned but
-    /// not stopped).
+    /// Of those, the ones already going in as the team's last touch
+    /// began (a shot or a push of the other team's, turned but not
+    /// stopped).
     pub own_goals_going_in: [u32; 2],
     /// What each team's goals came from.
     pub sources: [GoalSources; 2],

@@ -57,8 +57,8 @@ pub struct Summary {
     pub own_goals_per_match: f64,
     /// Of our own goals, those our defender touched last.
     pub own_goals_by_defender: u32,
-    /// Of our own goals, those already going in when our robot first
-    /// touched the ball.
+    /// Of our own goals, those already going in as our robot's last touch
+    /// began.
     pub own_goals_going_in: u32,
     /// Our kicks.
     pub kicks: u32,
