@@ -179,10 +179,16 @@ fn main() {
 /// the recording.
 fn paced(ticks: usize, blocks: usize) -> (f64, f64) {
     use std::time::Instant;
-    let mut cases = [Bench::new(true, false), Bench::new(true, true)];
+    let aa = std::env::var("CRAB_BENCH_AA").is_ok();
+    let mut cases = [Bench::new(true, false), Bench::new(true, !aa)];
     let mut times: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-    for _ in 0..blocks {
-        for (case, times) in cases.iter_mut().zip(&mut times) {
+    for block in 0..blocks {
+        // Each case runs first in every other block: whichever runs second
+        // in a pair is a few percent slower (both cases planned measure
+        // +2% to +6% so), and the order is to cancel out.
+        let order = if block % 2 == 0 { [0, 1] } else { [1, 0] };
+        for k in order {
+            let (case, times) = (&mut cases[k], &mut times[k]);
             for _ in 0..ticks {
                 let start = Instant::now();
                 case.step();
