@@ -146,33 +146,45 @@ fn interrupt_plan(roles: &str) -> Plan {
     plan::compile(&text, "plans/interrupt-test.ron").unwrap().0
 }
 
-/// The defender's first three decisions under `plan`, with the ball put
-/// next to it (and kept there) half a second after its first decision.
-fn decisions_with_the_ball_close(plan: Plan) -> Vec<f64> {
+/// The defender's first `n` decisions under `plan`, each frame showing
+/// the ball and the defender where `scene` puts them: `scene(false)`
+/// until half a second after the first decision, `scene(true)` from then.
+fn first_decisions(
+    plan: Plan,
+    n: usize,
+    scene: impl Fn(bool) -> (DVec2, (DVec2, f64)),
+) -> Vec<f64> {
     let mut app = playing(plan, None);
-    let me = (DVec2::new(-600.0, -700.0), 90f64.to_radians());
     let mut decisions = Vec::new();
-    let mut ball = DVec2::new(600.0, 600.0);
-    let mut came_close = false;
     for _ in 0..400 {
         let now = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        if let (Some(first), false) = (decisions.first().copied(), came_close)
-            && now >= first + 0.5
-        {
-            came_close = true;
-            ball = me.0 + DVec2::new(0.0, 300.0);
-        }
+        let later = decisions.first().is_some_and(|&first| now >= first + 0.5);
+        let (ball, me) = scene(later);
         see(&mut app, ball, me);
         if let Some(t) = last_decision(&mut app)
             && decisions.last() != Some(&t)
         {
             decisions.push(t);
         }
-        if decisions.len() >= 3 {
+        if decisions.len() >= n {
             break;
         }
     }
     decisions
+}
+
+/// The defender's first three decisions under `plan`, with the ball put
+/// next to it (and kept there) half a second after its first decision.
+fn decisions_with_the_ball_close(plan: Plan) -> Vec<f64> {
+    let me = (DVec2::new(-600.0, -700.0), 90f64.to_radians());
+    first_decisions(plan, 3, |later| {
+        let ball = if later {
+            me.0 + DVec2::new(0.0, 300.0)
+        } else {
+            DVec2::new(600.0, 600.0)
+        };
+        (ball, me)
+    })
 }
 
 #[test]
@@ -215,26 +227,11 @@ fn decisions_pushed_off_the_path(mm: f64) -> Vec<f64> {
 )"#
     );
     let plan = plan::compile(&text, "plans/off-course-test.ron").unwrap().0;
-    let mut app = playing(plan, None);
     // Facing +x: the wiggle slides along y.
-    let mut me = (DVec2::new(-600.0, -300.0), 0.0);
-    let mut decisions = Vec::new();
-    for _ in 0..400 {
-        let now = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        if decisions.first().is_some_and(|&first| now >= first + 0.5) {
-            me.0 = DVec2::new(-450.0, -300.0);
-        }
-        see(&mut app, DVec2::new(600.0, 600.0), me);
-        if let Some(t) = last_decision(&mut app)
-            && decisions.last() != Some(&t)
-        {
-            decisions.push(t);
-        }
-        if decisions.len() >= 2 {
-            break;
-        }
-    }
-    decisions
+    first_decisions(plan, 2, |later| {
+        let x = if later { -450.0 } else { -600.0 };
+        (DVec2::new(600.0, 600.0), (DVec2::new(x, -300.0), 0.0))
+    })
 }
 
 #[test]
