@@ -13,7 +13,8 @@
 //! thread never rests and competes with the tick for the two cores. So
 //! after criterion the bench times ticks paced 1 ms apart, as a match runs
 //! them, with and without the recording, and writes the cost to
-//! `target/record_cost.json` for `make bench`'s table. And it can count:
+//! `target/record_cost.json` for `make bench`'s table (`CRAB_BENCH_AA=1`
+//! times two unrecorded cases instead: the bench's own noise). And it can count:
 //! `CRAB_BENCH_TICKS=N` runs N ticks of `CRAB_BENCH_CASE` (`planned` or
 //! `recorded`) without criterion, for `valgrind --tool=callgrind
 //! --separate-threads=yes`, whose instruction counts per thread repeat
