@@ -81,12 +81,18 @@ const PATH_POINTS: usize = 8;
 pub struct Path {
     points: [DVec2; PATH_POINTS],
     len: usize,
+    /// The heading the instructions leave the robot at, unwrapped (0 in
+    /// the empty path of an arc or of too many moves).
+    heading: f64,
 }
 
 impl Path {
     /// The path of `instructions` from `at` facing `heading`.
     pub fn trace(at: DVec2, heading: f64, instructions: &[Instruction]) -> Path {
-        let mut path = Path::default();
+        let mut path = Path {
+            heading,
+            ..Path::default()
+        };
         path.points[0] = at;
         path.len = 1;
         let (mut p, mut h) = (at, heading);
@@ -114,6 +120,7 @@ impl Path {
             path.len += 1;
             p = end;
         }
+        path.heading = h;
         path
     }
 
@@ -127,21 +134,16 @@ impl Path {
     }
 }
 
-/// The heading a packet that only turns the robot leaves it at, from
-/// `heading`; `None` when it does anything else as well (a move, a kick
-/// after the turn), or nothing.
-pub fn turned_to(heading: f64, instructions: &[Instruction]) -> Option<f64> {
-    let mut turned = None;
-    for i in instructions {
-        match *i {
-            Instruction::Spin(a) | Instruction::HoldSpin(a) => {
-                turned = Some(turned.unwrap_or(heading) + turn_of(a));
-            }
-            Instruction::SpdSet(_) => {}
-            _ => return None,
-        }
-    }
-    turned.map(crate::world::geometry::wrap_angle)
+/// The heading a packet that only turns the robot leaves it at, by the
+/// reckoning of its [`Path`]; `None` when it does anything else as well
+/// (a move, a kick after the turn), or nothing.
+pub fn turned_to(path: &Path, instructions: &[Instruction]) -> Option<f64> {
+    let turn = |i: &Instruction| matches!(i, Instruction::Spin(_) | Instruction::HoldSpin(_));
+    let only_turns = instructions
+        .iter()
+        .all(|i| turn(i) || matches!(i, Instruction::SpdSet(_)));
+    (only_turns && instructions.iter().any(turn))
+        .then(|| crate::world::geometry::wrap_angle(path.heading))
 }
 
 /// Whether `instructions` close the grabbers, or do nothing but open them:
@@ -206,6 +208,7 @@ pub fn assume(
     instructions: &[Instruction],
     r: &Replanning,
 ) -> Assumed {
+    let path = Path::trace(s.me.at, s.me.heading, instructions);
     Assumed {
         ball: s.ball.map(|b| b.at),
         // A ball below `ball_static` is taken to stay put (its speed then is noise).
@@ -216,9 +219,9 @@ pub fn assume(
         from: s.me.at,
         target,
         blocked: target.is_some_and(|t| path_blocked(s, s.me.at, t, r.replan_path_clearance)),
-        face: turned_to(s.me.heading, instructions),
+        face: turned_to(&path, instructions),
         grabbing: works_grabbers(instructions),
-        path: Path::trace(s.me.at, s.me.heading, instructions),
+        path,
     }
 }
 
@@ -504,6 +507,8 @@ mod tests {
     #[test]
     fn only_a_packet_that_only_turns_aims_at_a_heading() {
         use Instruction::*;
+        let turned_to =
+            |heading: f64, i: &[Instruction]| turned_to(&Path::trace(DVec2::ZERO, heading, i), i);
         // SPIN 5400 arc-minutes is 90 degrees clockwise.
         let h = turned_to(0.5, &[Spin(5400)]).expect("a turn");
         assert!(
