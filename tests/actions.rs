@@ -409,3 +409,48 @@ fn a_turn_that_would_bat_a_loose_ball_towards_our_goal_goes_the_long_way() {
     );
     assert_eq!(decide(&guarded, &far).instructions, [Spin(5400)]);
 }
+
+#[test]
+fn a_slide_that_would_drive_into_a_wall_stops_short_and_a_long_one_goes_in_parts() {
+    use Instruction::Strait;
+    // Facing +y (right is +x), a ball rolling nearly along +x: its path
+    // crosses the robot's sideways line 11 m away, and FollowBall slides
+    // there.
+    let s = scene(
+        (-1000.0, 0.0, 90.0),
+        (-600.0, -100.0, 900.0, 8.0),
+        "open",
+        "Normal",
+    );
+    let plain = decide(&only("FollowBall"), &s);
+    let [Strait(far)] = plain.instructions[..] else {
+        panic!("{:?}", plain.instructions);
+    };
+    assert!(far > 10_000, "the 2016 slide: {far}");
+    // Kept on the pitch: along it, where the goal mouths open, the robot's
+    // centre stops on the end line (pitch 0 is 2910 mm long), 2455 mm
+    // away, in two parts.
+    let kept = only_with(
+        "FollowBall",
+        r#""wall_clear": Mm(110), "longest_move": Mm(1800)"#,
+    );
+    let d = decide(&kept, &s);
+    assert_eq!(d.instructions, [Strait(1228), Strait(1227)]);
+    // Only the wall: one slide of 2455 mm.
+    let walls = only_with("FollowBall", r#""wall_clear": Mm(110)"#);
+    assert_eq!(decide(&walls, &s).instructions, [Strait(2455)]);
+    // Across the pitch the side line is closed: facing +x (right is -y),
+    // a ball rolling nearly along -y crosses 9 m off; the robot stops
+    // 110 mm inside the side line (pitch 0 is 2130 mm wide), 955 mm away.
+    let across = scene(
+        (-1000.0, 0.0, 0.0),
+        (-600.0, 100.0, -8.0, -900.0),
+        "open",
+        "Normal",
+    );
+    let [Strait(far)] = decide(&only("FollowBall"), &across).instructions[..] else {
+        panic!("one slide");
+    };
+    assert!(far > 5_000, "the 2016 slide: {far}");
+    assert_eq!(decide(&walls, &across).instructions, [Strait(955)]);
+}

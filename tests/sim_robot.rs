@@ -306,3 +306,57 @@ fn a_spec_robot_rejects_an_extension_and_the_pc_refuses_to_send_one() {
     assert!(error.contains("0x09"), "{error}");
     assert_eq!(b.robot.firmware.stats().rejected, 1);
 }
+
+/// The error messages the robot has sent back.
+fn errors(b: &mut Bench) -> Vec<String> {
+    std::iter::from_fn(|| b.pc.recv_raw())
+        .filter_map(
+            |l| match tractor_crab::protocol::decode(l.trim_ascii_end()).ok()? {
+                tractor_crab::protocol::Message::Data(p) if p.target == Address::Error => {
+                    Some(p.text())
+                }
+                _ => None,
+            },
+        )
+        .collect()
+}
+
+#[test]
+fn a_move_too_long_for_the_firmware_times_out_but_its_parts_do_not() {
+    use tractor_crab::plan::walls::{Limits, keep_on_pitch};
+    // Facing +y (right is +x) near our end: 2.4 m along the pitch, clear
+    // of every wall.
+    let long = [Instruction::Strait(2400)];
+    let at = DVec2::new(-1300.0, 0.0);
+    let heading = std::f64::consts::FRAC_PI_2;
+    let mut one = Bench::new(7);
+    one.physics.place_robot(0, at, heading);
+    one.send(&long);
+    one.run(9000);
+    let e = errors(&mut one);
+    assert_eq!(
+        e,
+        ["STRAIT 2400 timed out after 6000ms"],
+        "one STRAIT of 2.4 m times out after 6 s"
+    );
+    let limits = Limits {
+        half: DVec2::new(1455.0, 1065.0),
+        wall_clear: 0.0,
+        longest_move: 1800.0,
+    };
+    let parts = keep_on_pitch(at, heading, limits, &long).expect("split");
+    assert_eq!(
+        parts,
+        [Instruction::Strait(1200), Instruction::Strait(1200)]
+    );
+    let mut two = Bench::new(7);
+    two.physics.place_robot(0, at, heading);
+    two.send(&parts);
+    two.run(12000);
+    assert_eq!(errors(&mut two), Vec::<String>::new());
+    let (end, _) = two.pose();
+    assert!(
+        (end.x - at.x - 2400.0).abs() < 150.0,
+        "the parts cover the 2.4 m: ended at {end:?}"
+    );
+}

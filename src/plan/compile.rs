@@ -213,7 +213,7 @@ pub fn compile_files(
     for (slot, (name, kind)) in timing.iter_mut().zip(Timing::PARAMS) {
         *slot = ctx.need_own(name, kind, last, params_at, "the planner's timing")?;
     }
-    let mut beliefs = [0.0; 11];
+    let mut beliefs = [0.0; Beliefs::PARAMS.len()];
     for (slot, (name, kind)) in beliefs.iter_mut().zip(Beliefs::PARAMS) {
         *slot = ctx.need_own(name, kind, last, params_at, "the planner's beliefs")?;
     }

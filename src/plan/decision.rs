@@ -34,6 +34,8 @@ pub enum PlanSystems {
     Actions,
     /// Act: a turn that would bat a loose ball towards our goal goes the long way round.
     Sweep,
+    /// Act: a move that would drive into a wall stops short, and one too long for the firmware goes in parts.
+    Walls,
     /// Act: the decision recorded, with its explanation and next time.
     Record,
     /// Act: the instructions out as messages.

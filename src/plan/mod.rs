@@ -35,6 +35,7 @@ pub mod source;
 pub mod spec;
 pub mod sweep;
 pub mod vocabulary;
+pub mod walls;
 
 use std::path::Path;
 

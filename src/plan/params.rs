@@ -152,11 +152,17 @@ pub struct Beliefs {
     /// towards our goal goes the long way round (`plan::sweep`), mm (0,
     /// the 2016 planner, turns the short way always).
     pub turn_sweep: f64,
+    /// A sideways move stops with the robot's centre this far inside the
+    /// pitch's lines (`plan::walls`), mm (0, the 2016 planner: anywhere).
+    pub wall_clear: f64,
+    /// A STRAIT longer than this goes in parts (`plan::walls`), mm (0, the
+    /// 2016 planner: any length).
+    pub longest_move: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 11] = [
+    pub const PARAMS: [(&'static str, Kind); 13] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -168,10 +174,12 @@ impl Beliefs {
         ("reach_speed", Kind::Speed),
         ("reach_half_turn", Kind::Time),
         ("turn_sweep", Kind::Length),
+        ("wall_clear", Kind::Length),
+        ("longest_move", Kind::Length),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 11]) -> Beliefs {
+    pub fn from_values(v: [f64; 13]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -184,6 +192,8 @@ impl Beliefs {
             reach_speed: v[8],
             reach_half_turn: v[9],
             turn_sweep: v[10],
+            wall_clear: v[11],
+            longest_move: v[12],
         }
     }
 
@@ -266,7 +276,7 @@ mod tests {
 
     #[test]
     fn the_time_to_reach_counts_the_turn() {
-        let mut v = [0.0; 11];
+        let mut v = [0.0; 13];
         v[8] = 300.0;
         let nearest = Beliefs::from_values(v);
         let ball = glam::DVec2::new(600.0, 0.0);

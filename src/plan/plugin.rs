@@ -66,6 +66,7 @@ impl Plugin for PlanPlugin {
                 (
                     PlanSystems::Actions.run_if(anyone_deciding),
                     PlanSystems::Sweep.run_if(anyone_deciding),
+                    PlanSystems::Walls.run_if(anyone_deciding),
                     PlanSystems::Record.run_if(anyone_deciding),
                     PlanSystems::Send,
                 )
@@ -81,6 +82,7 @@ impl Plugin for PlanPlugin {
                     select_goals.in_set(PlanSystems::SelectGoal),
                     select_actions.in_set(PlanSystems::SelectAction),
                     super::sweep::clear_turns_of_orders.in_set(PlanSystems::Sweep),
+                    super::walls::keep_orders_on_pitch.in_set(PlanSystems::Walls),
                     record_decisions.in_set(PlanSystems::Record),
                     send_actions.in_set(PlanSystems::Send),
                 ),

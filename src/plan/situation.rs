@@ -339,6 +339,8 @@ mod tests {
             reach_speed: 340.0,
             reach_half_turn: 0.0,
             turn_sweep: 0.0,
+            wall_clear: 0.0,
+            longest_move: 0.0,
         }
     }
 

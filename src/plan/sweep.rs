@@ -35,7 +35,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use super::actions::{spin, turn_of};
+use super::actions::{amend, spin, turn_of};
 use super::decision::{Decided, DecisionClock};
 use super::geometry::{ray_enters_our_goal, right_of, step_away, unit};
 use super::reload::ActivePlan;
@@ -286,16 +286,7 @@ pub fn clear_turns_of_orders(
         ) else {
             continue;
         };
-        let needs: f64 = cleared
-            .iter()
-            .map(|i| match *i {
-                Instruction::Spin(a) => timing.turn_delay(turn_of(a)),
-                Instruction::Strait(d) => timing.move_delay(f64::from(d)),
-                _ => 0.0,
-            })
-            .sum();
-        order.delay = order.delay.max(needs);
-        order.instructions = cleared;
+        amend(order, cleared, timing);
     }
 }
 

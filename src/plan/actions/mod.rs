@@ -188,6 +188,28 @@ pub fn strait(mm: f64) -> Instruction {
     Instruction::Strait(mm.round().clamp(-32768.0, 32767.0) as i16)
 }
 
+/// How long `instructions` take by the plan's timing: each turn's delay
+/// and each sideways move's, added up (the checks after the actions grow
+/// an order's delay to this when they lengthen it).
+pub fn delay_of(instructions: &[Instruction], timing: &Timing) -> f64 {
+    instructions
+        .iter()
+        .map(|i| match *i {
+            Instruction::Spin(a) | Instruction::HoldSpin(a) => timing.turn_delay(turn_of(a)),
+            Instruction::Strait(d) => timing.move_delay(f64::from(d)),
+            _ => 0.0,
+        })
+        .sum()
+}
+
+/// `order` with `instructions` in place of its own, its delay grown to
+/// cover them ([`delay_of`]): what a check after the actions does when it
+/// changes an order.
+pub fn amend(order: &mut Order, instructions: Vec<Instruction>, timing: &Timing) {
+    order.delay = order.delay.max(delay_of(&instructions, timing));
+    order.instructions = instructions;
+}
+
 /// A sideways move and its delay.
 pub fn moving(mm: f64, timing: &Timing) -> Order {
     Order {
