@@ -5,6 +5,7 @@ use glam::DVec2;
 use super::motion::go_to_pose;
 use super::{Action, Args, Memory, Order, Situation, Timing, spin, strait};
 use crate::plan::geometry::{path_crossing, right_of};
+use crate::plan::vocabulary::{ArgDef, Kind};
 use crate::world::geometry::wrap_angle;
 
 /// The spec's section 7.3.2 improvement: a defender far from its defending
@@ -17,17 +18,44 @@ use crate::world::geometry::wrap_angle;
 /// no ball moving it goes to the defending point, facing the ball.
 pub struct InterceptBall;
 
-/// How far in front of our goal line the robot meets the ball at least, mm.
-const GOAL_LINE_MARGIN: f64 = 150.0;
+/// Its args, in order: how fast the robot is taken to slide (mm/s), how
+/// much later than the ball it may arrive and still slide (s), how much
+/// longer a turn to face the ball may be than one to face away (radians),
+/// and how far in front of our goal line it meets the ball at least (mm).
+const SPEED: usize = 0;
+const SLACK: usize = 1;
+const TURN_PREFERENCE: usize = 2;
+const GOAL_LINE_MARGIN: usize = 3;
 
 impl Action for InterceptBall {
     const DEF: crate::plan::vocabulary::ActionDef = crate::plan::vocabulary::ActionDef {
         name: "InterceptBall",
         doc: "Onto the moving ball's line in front of our goal: a slide when the robot's sideways line crosses it in time, else face the ball and slide to where it passes nearest (or reaches our goal line, once past); one packet.",
-        args: &[],
+        args: &[
+            ArgDef::new(
+                "intercept_speed",
+                Kind::Speed,
+                "How fast the robot is taken to slide when judging whether it gets onto the ball's path in time.",
+            ),
+            ArgDef::new(
+                "intercept_slack",
+                Kind::Time,
+                "How much later than the ball the robot may get there and still only slide (the ball slows as it rolls).",
+            ),
+            ArgDef::new(
+                "intercept_turn_preference",
+                Kind::Angle,
+                "How much longer the turn to face the ball may be than the one to face away from it.",
+            ),
+            ArgDef::new(
+                "intercept_line",
+                Kind::Length,
+                "How far in front of our goal line the robot meets the ball at least.",
+            ),
+        ],
     };
 
-    fn act(s: &Situation, _: &Args, timing: &Timing, memory: &mut Memory) -> Order {
+    fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
         let Some((ball, v)) = s
             .ball
             .map(|b| (b.at, b.velocity))
@@ -39,13 +67,13 @@ impl Action for InterceptBall {
             memory.target = Some(s.defend_point);
             return go_to_pose(s, s.defend_point, d.y.atan2(d.x), timing);
         };
-        let line = s.our_goal.centre.x + GOAL_LINE_MARGIN;
+        let line = s.our_goal.centre.x + args[GOAL_LINE_MARGIN];
         let face = (-v).y.atan2(-v.x);
         // Without a turn: where the ball's path crosses the robot's sideways
         // line, if the ball has not passed it and the robot gets there first.
         if let Some((t, mm)) = path_crossing(s.me.at, s.me.heading, ball, v) {
             let point = s.me.at + right_of(s.me.heading) * mm;
-            if t > 0.0 && point.x >= line && mm.abs() / REACH_SPEED <= t + SLACK {
+            if t > 0.0 && point.x >= line && mm.abs() / args[SPEED].max(1.0) <= t + args[SLACK] {
                 memory.target = Some(point);
                 return Order {
                     instructions: vec![strait(mm)],
@@ -69,7 +97,7 @@ impl Action for InterceptBall {
         // the body blocks either way, and a long turn lets the ball by.
         let mut turn = wrap_angle(face - s.me.heading);
         let mut face = face;
-        if turn.abs() > std::f64::consts::FRAC_PI_2 + TURN_PREFERENCE {
+        if turn.abs() > std::f64::consts::FRAC_PI_2 + args[TURN_PREFERENCE] {
             face = wrap_angle(face + std::f64::consts::PI);
             turn = wrap_angle(face - s.me.heading);
         }
@@ -88,23 +116,22 @@ impl Action for InterceptBall {
     }
 }
 
-/// How fast the robot is taken to move sideways when judging whether it
-/// gets onto the ball's path in time, mm/s.
-const REACH_SPEED: f64 = 340.0;
-
-/// How much longer a turn to face the ball may be than one to face away, rad.
-const TURN_PREFERENCE: f64 = 0.35;
-
-/// How much later than the ball the robot may arrive and still try, s (the
-/// ball slows as it rolls).
-const SLACK: f64 = 0.3;
-
 #[cfg(test)]
 mod tests {
     use super::super::testing::{memory, situation, timing};
     use super::*;
     use crate::plan::compile::Args;
     use crate::plan::situation::BallFacts;
+
+    /// `game.ron`'s args.
+    fn args() -> Args {
+        let mut a = Args::default();
+        a.0[SPEED] = 340.0;
+        a.0[SLACK] = 0.3;
+        a.0[TURN_PREFERENCE] = 0.35;
+        a.0[GOAL_LINE_MARGIN] = 150.0;
+        a
+    }
 
     #[test]
     fn the_defender_moves_across_onto_the_balls_line() {
@@ -114,7 +141,7 @@ mod tests {
             velocity: DVec2::new(-1000.0, 0.0),
         });
         let mut m = memory();
-        let o = InterceptBall::act(&s, &Args::default(), &timing(), &mut m);
+        let o = InterceptBall::act(&s, &args(), &timing(), &mut m);
         let p = m.target.expect("target");
         assert!((p - DVec2::new(-900.0, 0.0)).length() < 1e-6, "{p}");
         // Facing the ball (+x) already: no turn, 400 mm to the right.
@@ -131,7 +158,7 @@ mod tests {
             velocity: DVec2::new(-1000.0, -300.0),
         });
         let mut m = memory();
-        let o = InterceptBall::act(&s, &Args::default(), &timing(), &mut m);
+        let o = InterceptBall::act(&s, &args(), &timing(), &mut m);
         // On the ball's path: (0, 300) + t (-1000, -300) at y = 0 is
         // x = -1000, 400 mm to the robot's left, with no turn.
         assert_eq!(o.instructions, [crate::protocol::Instruction::Strait(-400)]);
@@ -149,12 +176,12 @@ mod tests {
             velocity: DVec2::new(-300.0, 0.0),
         });
         let mut m = memory();
-        InterceptBall::act(&s, &Args::default(), &timing(), &mut m);
+        InterceptBall::act(&s, &args(), &timing(), &mut m);
         let p = m.target.expect("target");
         assert!(
             p.x < -1100.0 && p.y.abs() < 1e-6,
             "ahead of the ball, on its path: {p}"
         );
-        assert!(p.x >= s.our_goal.centre.x + GOAL_LINE_MARGIN - 1e-6, "{p}");
+        assert!(p.x >= s.our_goal.centre.x + 150.0 - 1e-6, "{p}");
     }
 }
