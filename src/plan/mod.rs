@@ -10,6 +10,7 @@
 //! - [`plugin`]: the planner's systems in Assess, Decide and Act;
 //! - [`actions`]: one file and one system per action;
 //! - [`sweep`]: no turn bats a loose ball towards our goal;
+//! - [`walls`]: no move runs longer than the firmware lets it, or into a wall;
 //! - [`reload`]: the plan in use, and hot reload off the control thread;
 //! - [`scene`], [`explain`]: frozen moments, decided by the same systems;
 //! - [`geometry`]: catch-points and rotation choice, the rotation threshold,
