@@ -10,7 +10,7 @@ use super::{
     Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, turn_of,
 };
 use crate::plan::geometry::{right_of, unit};
-use crate::plan::vocabulary::ActionDef;
+use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 use crab_firmware::command::mv_parts;
 
 /// For a ball near our goal: the catch-point on the line from the ball to
@@ -26,15 +26,22 @@ pub struct ApproachFromGoalSide;
 const CATCH_DISTANCE: usize = 0;
 const SLOW_DISTANCE: usize = 1;
 const SLOW_SPEED: usize = 2;
-
-/// How far in front of our goal line a robot's centre may be, mm.
-const GOAL_LINE_MARGIN: f64 = 130.0;
+const GOAL_SIDE_LINE: usize = 3;
 
 impl Action for ApproachFromGoalSide {
     const DEF: ActionDef = ActionDef {
         name: "ApproachFromGoalSide",
         doc: "Onto the catch-point between the ball and our goal, facing out, by a path round the ball; the last `slow_distance` at SPD_SET `slow_speed`.",
-        args: &[CATCH_DISTANCE_ARG, SLOW_DISTANCE_ARG, SLOW_SPEED_ARG],
+        args: &[
+            CATCH_DISTANCE_ARG,
+            SLOW_DISTANCE_ARG,
+            SLOW_SPEED_ARG,
+            ArgDef::new(
+                "goal_side_line",
+                Kind::Length,
+                "How far in front of our goal line the catch-point stays at least (the robot's centre).",
+            ),
+        ],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
@@ -43,7 +50,7 @@ impl Action for ApproachFromGoalSide {
         let out = (ball - goal).normalize_or(DVec2::X);
         let mut point = ball - out * args[CATCH_DISTANCE];
         // Never behind our goal line.
-        let line = goal.x + GOAL_LINE_MARGIN;
+        let line = goal.x + args[GOAL_SIDE_LINE];
         point.x = point.x.max(line);
         let face = (ball - point).y.atan2((ball - point).x);
         memory.catch_point = None;
@@ -104,7 +111,7 @@ mod tests {
     use super::*;
     use crate::plan::compile::Args;
 
-    const ARGS: Args = Args([150.0, 100.0, 85.0, 0.0, 0.0, 0.0]);
+    const ARGS: Args = Args([150.0, 100.0, 85.0, 130.0, 0.0, 0.0]);
 
     #[test]
     fn the_point_is_between_the_ball_and_our_goal_facing_out() {

@@ -12,28 +12,32 @@ use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 pub struct Reposition;
 
 const STEP: usize = 0;
-
-/// Further than this from the pitch's long axis, a robot repositions
-/// towards it, mm.
-const NEAR_WALL: f64 = 600.0;
+const NEAR_WALL: usize = 1;
 
 impl Action for Reposition {
     const DEF: ActionDef = ActionDef {
         name: "Reposition",
         doc: "Holding the ball, move `reposition_step` sideways to the side from which the shot at their goal is more open (towards the middle near a wall).",
-        args: &[ArgDef::new(
-            "reposition_step",
-            Kind::Length,
-            "How far one sideways step goes.",
-        )],
+        args: &[
+            ArgDef::new(
+                "reposition_step",
+                Kind::Length,
+                "How far one sideways step goes.",
+            ),
+            ArgDef::new(
+                "reposition_wall",
+                Kind::Length,
+                "Further than this from the pitch's long axis, the step goes towards it unless the shot opens much more the other way.",
+            ),
+        ],
     };
 
     fn act(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) -> Order {
         let right = right_of(s.me.heading);
-        let step = args[STEP];
+        let (step, near_wall) = (args[STEP], args[NEAR_WALL]);
         let score = |at: DVec2| {
-            let wall = if at.y.abs() > NEAR_WALL {
-                -(at.y.abs() - NEAR_WALL)
+            let wall = if at.y.abs() > near_wall {
+                -(at.y.abs() - near_wall)
             } else {
                 0.0
             };
@@ -68,7 +72,7 @@ mod tests {
         });
         let o = Reposition::act(
             &s,
-            &Args([250.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            &Args([250.0, 600.0, 0.0, 0.0, 0.0, 0.0]),
             &timing(),
             &mut memory(),
         );
