@@ -289,27 +289,32 @@ fn a_spec_robot_rejects_an_extension_and_the_pc_refuses_to_send_one() {
     .to_line();
     b.pc.send_raw(line);
     b.run(20);
-    let lines: Vec<String> = std::iter::from_fn(|| b.pc.recv_raw())
-        .map(|l| String::from_utf8_lossy(&l).into_owned())
-        .collect();
-    assert!(lines.iter().any(|l| l.starts_with("c$")), "{lines:?}");
-    let error = lines
-        .iter()
-        .filter_map(|l| tractor_crab::protocol::decode(l.trim_end().as_bytes()).ok())
-        .find_map(|m| match m {
-            tractor_crab::protocol::Message::Data(p) if p.target == Address::Error => {
-                Some(p.text())
-            }
-            _ => None,
-        })
+    let lines: Vec<Vec<u8>> = std::iter::from_fn(|| b.pc.recv_raw()).collect();
+    assert!(
+        lines.iter().any(|l| l.starts_with(b"c$")),
+        "{:?}",
+        lines
+            .iter()
+            .map(|l| String::from_utf8_lossy(l))
+            .collect::<Vec<_>>()
+    );
+    let error = error_texts(&lines)
+        .into_iter()
+        .next()
         .expect("an error message");
     assert!(error.contains("0x09"), "{error}");
     assert_eq!(b.robot.firmware.stats().rejected, 1);
 }
 
-/// The error messages the robot has sent back.
+/// The error messages the robot has sent back since the last look.
 fn errors(b: &mut Bench) -> Vec<String> {
-    std::iter::from_fn(|| b.pc.recv_raw())
+    error_texts(&std::iter::from_fn(|| b.pc.recv_raw()).collect::<Vec<_>>())
+}
+
+/// The texts of the error messages among `lines` from the robot.
+fn error_texts(lines: &[Vec<u8>]) -> Vec<String> {
+    lines
+        .iter()
         .filter_map(
             |l| match tractor_crab::protocol::decode(l.trim_ascii_end()).ok()? {
                 tractor_crab::protocol::Message::Data(p) if p.target == Address::Error => {

@@ -313,6 +313,23 @@ pub fn clear_run(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -> 
     Some(run.max(0.0) * len.signum())
 }
 
+/// A sideways move of `len` along `dir` from `from`, shortened so that it
+/// stays at least `clear` inside the box of half-sizes `half`: to the
+/// farthest clear point on the way ([`clear_run`]) when it starts clear;
+/// from a start nearer an edge than that, `len` itself when it ends no
+/// nearer an edge, else nothing.
+pub fn keep_inside(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -> f64 {
+    if let Some(run) = clear_run(from, dir, len, half, clear) {
+        return run;
+    }
+    let inside = |p: DVec2| (half.x - p.x.abs()).min(half.y - p.y.abs());
+    if inside(from + dir * len) < inside(from) {
+        0.0
+    } else {
+        len
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

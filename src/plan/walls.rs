@@ -35,13 +35,12 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use super::actions::{amend, turn_of};
+use super::actions::{amend, fits_packet, turn_of};
 use super::decision::{Decided, DecisionClock};
-use super::geometry::{clear_run, right_of};
+use super::geometry::{keep_inside, right_of};
 use super::reload::ActivePlan;
 use super::situation::Situation;
 use crate::protocol::Instruction;
-use crate::protocol::packet::MAX_ROBOT_PAYLOAD;
 use crab_firmware::command::mv_parts;
 
 /// How far a move is to stay clear of the walls, and how long one may be.
@@ -64,9 +63,7 @@ pub fn keep_on_pitch(
     instructions: &[Instruction],
 ) -> Option<Vec<Instruction>> {
     let out = follow(at, heading, limits, instructions, true)?;
-    let fits =
-        |o: &[Instruction]| o.iter().map(|i| i.encoded_len()).sum::<usize>() <= MAX_ROBOT_PAYLOAD;
-    if fits(&out) {
+    if fits_packet(&out) {
         return Some(out);
     }
     // No room for the parts: each long move cut to its first part.
@@ -128,15 +125,7 @@ fn on_pitch(at: DVec2, right: DVec2, mm: f64, limits: Limits) -> f64 {
     if limits.wall_clear <= 0.0 || limits.half == DVec2::ZERO || mm == 0.0 {
         return mm;
     }
-    if let Some(run) = clear_run(at, right, mm, limits.half, limits.wall_clear) {
-        return run;
-    }
-    let inside = |p: DVec2| (limits.half.x - p.x.abs()).min(limits.half.y - p.y.abs());
-    if inside(at + right * mm) < inside(at) {
-        0.0
-    } else {
-        mm
-    }
+    keep_inside(at, right, mm, limits.half, limits.wall_clear)
 }
 
 /// `mm` as STRAITs each at most `longest` long (equal parts; one when
@@ -296,7 +285,7 @@ mod tests {
         let mut order = vec![Instruction::SpdSet(255); 19];
         order.push(Instruction::Strait(2600));
         let out = keep_on_pitch(DVec2::new(1300.0, 0.0), -FRAC_PI_2, LIMITS, &order).unwrap();
-        assert!(crate::protocol::abi::encode(&out).len() <= MAX_ROBOT_PAYLOAD);
+        assert!(fits_packet(&out));
         assert_eq!(out.last(), Some(&Instruction::Strait(1800)));
     }
 }

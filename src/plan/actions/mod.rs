@@ -284,6 +284,12 @@ pub fn catch_point(
     }
 }
 
+/// Whether `instructions` fit one packet's payload to a robot (42 bytes).
+pub fn fits_packet(instructions: &[Instruction]) -> bool {
+    instructions.iter().map(|i| i.encoded_len()).sum::<usize>()
+        <= crate::protocol::packet::MAX_ROBOT_PAYLOAD
+}
+
 /// The instructions to send, with an SPD_SET 255 first when the wheels
 /// may be slowed (`slowed`) and the packet sets no speed itself; and
 /// whether the wheels may be slowed after them.
@@ -303,7 +309,7 @@ pub fn full_speed_first(instructions: &[Instruction], slowed: bool) -> (Vec<Inst
         out.push(Instruction::SpdSet(255));
     }
     out.extend_from_slice(instructions);
-    if crate::protocol::abi::encode(&out).len() > crate::protocol::packet::MAX_ROBOT_PAYLOAD {
+    if !fits_packet(&out) {
         out = instructions.to_vec();
     }
     let slows = |i: &Instruction| matches!(i, Instruction::SpdSet(v) if *v < 255);

@@ -2,7 +2,7 @@
 
 use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
 use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
-use crate::plan::geometry::{best_catch, catch_points, clear_run, step_away};
+use crate::plan::geometry::{best_catch, catch_points, keep_inside, step_away};
 
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
@@ -45,15 +45,7 @@ fn keep_off_walls(s: &Situation, lateral: f64) -> f64 {
     if s.field_half == glam::DVec2::ZERO {
         return lateral;
     }
-    if let Some(run) = clear_run(s.me.at, right, lateral, s.field_half, WALL_CLEAR) {
-        return run;
-    }
-    let end = s.me.at + right * lateral;
-    if s.wall_distance(end) < s.wall_distance(s.me.at) {
-        0.0
-    } else {
-        lateral
-    }
+    keep_inside(s.me.at, right, lateral, s.field_half, WALL_CLEAR)
 }
 
 /// A sideways step that takes the robot [`WALL_CLEAR`] and a margin from
