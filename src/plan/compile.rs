@@ -41,6 +41,23 @@ pub struct Rule {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Args(pub [f64; MAX_ARGS]);
 
+impl Args {
+    /// The first arguments, in order; the rest 0.
+    ///
+    /// # Panics
+    /// If there are more than [`MAX_ARGS`] (a programming error).
+    pub const fn of(values: &[f64]) -> Args {
+        assert!(values.len() <= MAX_ARGS, "more than MAX_ARGS arguments");
+        let mut all = [0.0; MAX_ARGS];
+        let mut i = 0;
+        while i < values.len() {
+            all[i] = values[i];
+            i += 1;
+        }
+        Args(all)
+    }
+}
+
 impl std::ops::Index<usize> for Args {
     type Output = f64;
     fn index(&self, i: usize) -> &f64 {

@@ -2,9 +2,10 @@
 
 use glam::DVec2;
 
-use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, around_ball, go_to_pose, slide_in};
+use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, SlideIn, around_ball, go_to_pose, slide_in};
 use super::move_to_catch_point::{
-    SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, TURN_SWEEP, clear_step, sideways,
+    SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, STAGING_ARG, TURN_CLEAR_ARG, TURN_ROOM_ARG, TurnRoom,
+    clear_step, sideways,
 };
 use super::{
     Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, turn_of,
@@ -27,6 +28,10 @@ const CATCH_DISTANCE: usize = 0;
 const SLOW_DISTANCE: usize = 1;
 const SLOW_SPEED: usize = 2;
 const GOAL_SIDE_LINE: usize = 3;
+const TURN_ROOM: usize = 4;
+const TURN_CLEAR: usize = 5;
+const STAGING: usize = 6;
+const BALL_CLEARANCE: usize = 7;
 
 impl Action for ApproachFromGoalSide {
     const DEF: ActionDef = ActionDef {
@@ -40,6 +45,14 @@ impl Action for ApproachFromGoalSide {
                 "goal_side_line",
                 Kind::Length,
                 "How far in front of our goal line the catch-point stays at least (the robot's centre).",
+            ),
+            TURN_ROOM_ARG,
+            TURN_CLEAR_ARG,
+            STAGING_ARG,
+            ArgDef::new(
+                "ball_clearance",
+                Kind::Length,
+                "How near the ball's centre the robot's path may pass (half a robot across its corner, the ball's radius and a margin); nearer, it goes first to a waypoint beside the ball, this and 100 mm out.",
             ),
         ],
     };
@@ -61,28 +74,29 @@ impl Action for ApproachFromGoalSide {
         } else {
             -1.0
         };
-        let staging = point - right * super::motion::STAGING * side;
-        let (target, order) = match around_ball(s.me.at, staging, ball) {
+        let staging = point - right * args[STAGING] * side;
+        let (target, order) = match around_ball(s.me.at, staging, ball, args[BALL_CLEARANCE]) {
             Some(waypoint) => {
                 let waypoint = DVec2::new(waypoint.x.max(line), waypoint.y);
                 (waypoint, go_to_pose(s, waypoint, face, timing))
             }
-            None => (
-                point,
-                slide_in(
-                    s,
-                    point,
-                    face,
-                    args[SLOW_DISTANCE],
-                    args[SLOW_SPEED],
-                    timing,
-                ),
-            ),
+            None => {
+                let how = SlideIn {
+                    slow: args[SLOW_DISTANCE],
+                    speed: args[SLOW_SPEED],
+                    staging: args[STAGING],
+                };
+                (point, slide_in(s, point, face, &how, timing))
+            }
         };
         let d = ball - s.me.at;
-        if d.length() < TURN_SWEEP && starts_with_turn(&order) {
+        let room = TurnRoom {
+            ball: args[TURN_CLEAR],
+            wall: args[TURN_ROOM],
+        };
+        if d.length() < room.ball && starts_with_turn(&order) {
             let h = s.me.heading;
-            let mm = clear_step(s, d.dot(unit(h)), d.dot(right_of(h)));
+            let mm = clear_step(s, d.dot(unit(h)), d.dot(right_of(h)), room);
             // A wall in the way leaves only the turn.
             if mm.abs() >= SMALLEST_MOVE {
                 return sideways(s, mm, timing, memory);
@@ -111,7 +125,7 @@ mod tests {
     use super::*;
     use crate::plan::compile::Args;
 
-    const ARGS: Args = Args([150.0, 100.0, 85.0, 130.0, 0.0, 0.0]);
+    const ARGS: Args = Args::of(&[150.0, 100.0, 85.0, 130.0, 175.0, 310.0, 220.0, 200.0]);
 
     #[test]
     fn the_point_is_between_the_ball_and_our_goal_facing_out() {
@@ -139,7 +153,7 @@ mod tests {
         };
         // Facing +y, right is +x: away from the ball, out of the sweep.
         assert!(mm > 0, "{mm}");
-        assert!(f64::from(mm) + 200.0 >= TURN_SWEEP - 1.0, "{mm}");
+        assert!(f64::from(mm) + 200.0 >= ARGS[TURN_CLEAR] - 1.0, "{mm}");
         // Out of the sweep, the same robot turns and goes on.
         let s = situation(DVec2::new(-1100.0, 100.0), 90.0, Some(ball));
         let order = ApproachFromGoalSide::act(&s, &ARGS, &timing(), &mut m);

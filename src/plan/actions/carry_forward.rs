@@ -77,7 +77,7 @@ mod tests {
     use crate::plan::compile::Args;
     use crate::protocol::Instruction;
 
-    const ARGS: Args = Args([400.0, 700.0, 0.0, 0.0, 0.0, 0.0]);
+    const ARGS: Args = Args::of(&[400.0, 700.0]);
 
     #[test]
     fn it_turns_the_smaller_way_and_carries_towards_their_goal() {

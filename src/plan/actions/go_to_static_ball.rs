@@ -52,12 +52,7 @@ mod tests {
         // along the sideways axis, and there is no turn.
         let s = situation(DVec2::new(-600.0, 0.0), 75.5, Some(DVec2::ZERO));
         let mut m = memory();
-        let o = GoToStaticBall::act(
-            &s,
-            &Args([150.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-            &timing(),
-            &mut m,
-        );
+        let o = GoToStaticBall::act(&s, &Args::of(&[150.0]), &timing(), &mut m);
         let [Instruction::Strait(mm)] = o.instructions[..] else {
             panic!("{:?}", o.instructions)
         };
@@ -73,7 +68,7 @@ mod tests {
         let s = situation(DVec2::new(-370.0, 0.0), 0.0, Some(DVec2::ZERO));
         let mut m = memory();
         m.catch_point = Some((DVec2::new(-150.0, 0.0), DVec2::ZERO));
-        let args = Args([150.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let args = Args::of(&[150.0]);
         let o = GoToStaticBall::act(&s, &args, &timing(), &mut m);
         assert!(
             matches!(o.instructions[..], [Instruction::Spin(_)]),

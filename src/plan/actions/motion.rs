@@ -25,10 +25,6 @@ pub const SMALLEST_TURN: f64 = 0.07;
 /// A sideways move shorter than this is left out, mm.
 pub const SMALLEST_MOVE: f64 = 10.0;
 
-/// How near the ball's centre a robot's path may pass, mm: half a robot
-/// across its corner, the ball's radius and a margin.
-pub const BALL_CLEARANCE: f64 = 200.0;
-
 /// The robot's pose as MV writes it: mm, and clockwise arc-minutes.
 pub fn abi_pose(at: DVec2, heading: f64) -> AbiPose {
     let mm = |v: f64| v.round().clamp(-32768.0, 32767.0) as i16;
@@ -93,28 +89,33 @@ pub fn holding_spin(s: &Situation, turn: f64) -> Instruction {
     }
 }
 
-/// How far from the catch-point sideways a robot that is not on the
-/// point's line goes first, mm: far enough that its turn there clears the
-/// ball.
-pub const STAGING: f64 = 220.0;
+/// How [`slide_in`] ends on a catch-point: the action args it takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlideIn {
+    /// The last part of the slide at `speed`, mm (with the extensions).
+    pub slow: f64,
+    /// SPD_SET for that part, out of 255.
+    pub speed: f64,
+    /// How far aside of a point off the robot's sideways line it stops
+    /// first, mm: far enough that its turn there clears the ball.
+    pub staging: f64,
+}
 
-/// Onto `point` facing `face` (the ball ahead), the last `slow` mm sideways
-/// at SPD_SET `speed` when the robot runs the extensions; grabbers opened
-/// first when they are believed closed.
+/// Onto `point` facing `face` (the ball ahead), the last `how.slow` mm
+/// sideways at SPD_SET `how.speed` when the robot runs the extensions;
+/// grabbers opened first when they are believed closed.
 ///
 /// The robot turns where it stands, so no turn happens next to the ball.
 /// When the point then lies on its right axis (a tangent catch-point does)
 /// it slides straight onto it; otherwise it goes first to a staging pose
-/// [`STAGING`] mm aside of the point on that line (one MV with the
+/// `how.staging` mm aside of the point on that line (one MV with the
 /// extensions), then slides in.
-pub fn slide_in(
-    s: &Situation,
-    point: DVec2,
-    face: f64,
-    slow: f64,
-    speed: f64,
-    timing: &Timing,
-) -> Order {
+pub fn slide_in(s: &Situation, point: DVec2, face: f64, how: &SlideIn, timing: &Timing) -> Order {
+    let SlideIn {
+        slow,
+        speed,
+        staging,
+    } = *how;
     let right = right_of(face);
     let lateral = (point - s.me.at).dot(right);
     let off_line = (point - s.me.at).dot(unit(face)).abs();
@@ -144,9 +145,9 @@ pub fn slide_in(
         (order, slow)
     } else {
         let side = if lateral >= 0.0 { 1.0 } else { -1.0 };
-        let slow = slow_part(STAGING * side);
-        let mut order = go_to_pose(s, point - right * STAGING * side, face, timing);
-        let rest = STAGING * side - slow;
+        let slow = slow_part(staging * side);
+        let mut order = go_to_pose(s, point - right * staging * side, face, timing);
+        let rest = staging * side - slow;
         if rest.abs() >= SMALLEST_MOVE {
             order.instructions.push(strait(rest));
         }
@@ -173,11 +174,11 @@ pub fn opening_first(s: &Situation, mut order: Order, timing: &Timing) -> Order 
 }
 
 /// Where to go first on the way from `from` to `to` so the robot's path
-/// stays [`BALL_CLEARANCE`] from `ball`: beside the ball on `from`'s side,
-/// across the line from `from` to `to`; `None` when the straight path is
-/// clear.
-pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2) -> Option<DVec2> {
-    if distance_to_segment(ball, from, to) >= BALL_CLEARANCE {
+/// stays `clearance` mm from `ball`'s centre: beside the ball on `from`'s
+/// side, across the line from `from` to `to`, `clearance` and a 100 mm
+/// margin out; `None` when the straight path is clear.
+pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2, clearance: f64) -> Option<DVec2> {
+    if distance_to_segment(ball, from, to) >= clearance {
         return None;
     }
     let along = (to - from).normalize_or_zero();
@@ -187,13 +188,19 @@ pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2) -> Option<DVec2> {
     } else {
         -1.0
     };
-    Some(ball + across * side * (BALL_CLEARANCE + 100.0))
+    Some(ball + across * side * (clearance + 100.0))
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::testing::{situation, timing};
     use super::*;
+
+    const HOW: SlideIn = SlideIn {
+        slow: 100.0,
+        speed: 85.0,
+        staging: 220.0,
+    };
 
     #[test]
     fn a_pose_far_off_is_one_mv_with_the_extensions_and_three_moves_without() {
@@ -222,7 +229,7 @@ mod tests {
         s.extensions = true;
         s.grabbers_open = false;
         // Facing +x, the point 300 mm to the right on the same line.
-        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, &HOW, &timing());
         assert_eq!(
             o.instructions,
             [
@@ -234,7 +241,7 @@ mod tests {
         );
         // Without the extensions: the whole way at one speed.
         s.extensions = false;
-        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        let o = slide_in(&s, DVec2::new(0.0, -300.0), 0.0, &HOW, &timing());
         assert_eq!(
             o.instructions,
             [Instruction::GrabberOpen, Instruction::Strait(300)]
@@ -242,7 +249,7 @@ mod tests {
         // Off the line: a staging pose 220 mm aside first, then the slide.
         s.extensions = true;
         s.grabbers_open = true;
-        let o = slide_in(&s, DVec2::new(400.0, -300.0), 0.0, 100.0, 85.0, &timing());
+        let o = slide_in(&s, DVec2::new(400.0, -300.0), 0.0, &HOW, &timing());
         assert_eq!(
             o.instructions[1..],
             [
@@ -258,8 +265,16 @@ mod tests {
         let ball = DVec2::new(0.0, 0.0);
         let from = DVec2::new(-500.0, 50.0);
         let to = DVec2::new(500.0, 0.0);
-        let w = around_ball(from, to, ball).expect("a waypoint");
+        let w = around_ball(from, to, ball, 200.0).expect("a waypoint");
         assert!(w.y > 250.0, "{w}");
-        assert!(around_ball(DVec2::new(-500.0, 400.0), DVec2::new(500.0, 400.0), ball).is_none());
+        assert!(
+            around_ball(
+                DVec2::new(-500.0, 400.0),
+                DVec2::new(500.0, 400.0),
+                ball,
+                200.0
+            )
+            .is_none()
+        );
     }
 }

@@ -1,6 +1,6 @@
 //! `MoveToCatchPoint`: slide the ball into the catch zone straight and slowly, or turn for it first; grabbers opened first if closed.
 
-use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, opening_first, slide_in};
+use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, SlideIn, opening_first, slide_in};
 use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
 use crate::plan::geometry::{best_catch, catch_points, keep_inside, step_away};
 
@@ -25,37 +25,51 @@ const CATCH_DISTANCE: usize = 0;
 const SLOW_DISTANCE: usize = 1;
 const SLOW_SPEED: usize = 2;
 const CATCH_BAND: usize = 3;
+const PART_SLIDE: usize = 4;
+const CLEAR_AHEAD: usize = 5;
+const TURN_ROOM: usize = 6;
+const TURN_CLEAR: usize = 7;
+const STAGING: usize = 8;
 
-/// A part slide stops this far to the side of the ball, mm.
-const PART_SLIDE: f64 = 250.0;
+/// How far from a wall a robot's centre must be to turn (`turn_room`).
+pub const TURN_ROOM_ARG: ArgDef = ArgDef::new(
+    "turn_room",
+    Kind::Length,
+    "How far from the walls a robot's centre must be to turn (its corners are 155 mm out); nearer, it steps off the wall first, and its slides and catch-points stop this far from the walls.",
+);
 
-/// A ball this far ahead clears the robot's front as it slides, mm (half
-/// its length, the ball's radius and a margin).
-const CLEAR_AHEAD: f64 = 160.0;
+/// How far from the ball a turn with open grabbers must be (`turn_clear`).
+pub const TURN_CLEAR_ARG: ArgDef = ArgDef::new(
+    "turn_clear",
+    Kind::Length,
+    "How far from the ball's centre the robot must be to turn with its grabbers open (the open arms' tips are about 270 mm out); nearer, it steps sideways away from the ball first.",
+);
 
-/// A robot's centre nearer a wall than this cannot turn freely (its
-/// corners are 155 mm out), mm.
-const WALL_CLEAR: f64 = 175.0;
+/// How far aside of a catch-point off the robot's line it stops first.
+pub const STAGING_ARG: ArgDef = ArgDef::new(
+    "staging",
+    Kind::Length,
+    "How far aside of a catch-point that is not on the robot's sideways line it goes first (one MV with the extensions), so that its turn there clears the ball; it slides in from there.",
+);
 
-/// A sideways slide of `lateral` mm, shortened so the robot stops
-/// [`WALL_CLEAR`] from the walls: at the farthest clear point on the way
-/// when it starts clear, else not at all if it would end nearer a wall.
-fn keep_off_walls(s: &Situation, lateral: f64) -> f64 {
+/// A sideways slide of `lateral` mm, shortened so the robot stops `room`
+/// mm from the walls: at the farthest clear point on the way when it
+/// starts clear, else not at all if it would end nearer a wall.
+fn keep_off_walls(s: &Situation, lateral: f64, room: f64) -> f64 {
     let right = right_of(s.me.heading);
     if s.field_half == glam::DVec2::ZERO {
         return lateral;
     }
-    keep_inside(s.me.at, right, lateral, s.field_half, WALL_CLEAR)
+    keep_inside(s.me.at, right, lateral, s.field_half, room)
 }
 
-/// A sideways step that takes the robot [`WALL_CLEAR`] and a margin from
+/// A sideways step that takes the robot `room` and a 60 mm margin from
 /// the wall it is nearest, if its sideways axis points off that wall
 /// enough for one.
-fn step_off_wall(s: &Situation) -> Option<f64> {
+fn step_off_wall(s: &Situation, room: f64) -> Option<f64> {
     let along = right_of(s.me.heading).dot(s.off_wall(s.me.at));
-    (along.abs() > 0.3).then(|| {
-        along.signum() * ((WALL_CLEAR - s.wall_distance(s.me.at)).max(0.0) + 60.0) / along.abs()
-    })
+    (along.abs() > 0.3)
+        .then(|| along.signum() * ((room - s.wall_distance(s.me.at)).max(0.0) + 60.0) / along.abs())
 }
 
 /// A sideways move of `mm`, watched by replanning as the target;
@@ -65,31 +79,29 @@ pub fn sideways(s: &Situation, mm: f64, timing: &Timing, memory: &mut Memory) ->
     opening_first(s, super::moving(mm, timing), timing)
 }
 
-/// How far from the robot's centre a turn sweeps with its grabbers open,
-/// with the ball's radius and a margin, mm (the open arms' tips are about
-/// 270 mm out).
-pub const TURN_SWEEP: f64 = 310.0;
+/// How far a turn must be from the ball (`turn_clear`) and from the walls
+/// (`turn_room`), mm: the args of [`TURN_CLEAR_ARG`] and [`TURN_ROOM_ARG`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnRoom {
+    /// From the ball's centre, with the grabbers open.
+    pub ball: f64,
+    /// From the walls, the robot's centre.
+    pub wall: f64,
+}
 
 /// The sideways step, mm to the right, away from a ball `ahead` mm in
 /// front and `lateral` mm to the right (never towards it, which pushes it
-/// along) until it is [`TURN_SWEEP`] away, so the next turn clears it;
-/// shortened to keep off the walls.
-pub fn clear_step(s: &Situation, ahead: f64, lateral: f64) -> f64 {
-    keep_off_walls(s, step_away(ahead, lateral, TURN_SWEEP, SMALLEST_STEP))
+/// along) until it is `room.ball` away, so the next turn clears it;
+/// shortened to keep `room.wall` off the walls.
+pub fn clear_step(s: &Situation, ahead: f64, lateral: f64, room: TurnRoom) -> f64 {
+    keep_off_walls(
+        s,
+        step_away(ahead, lateral, room.ball, SMALLEST_STEP),
+        room.wall,
+    )
 }
 
-/// The order for [`clear_step`].
-fn step_clear(
-    s: &Situation,
-    ahead: f64,
-    lateral: f64,
-    timing: &Timing,
-    memory: &mut Memory,
-) -> Order {
-    sideways(s, clear_step(s, ahead, lateral), timing, memory)
-}
-
-/// The shortest step [`step_clear`] takes, mm.
+/// The shortest step [`clear_step`] takes, mm.
 const SMALLEST_STEP: f64 = 40.0;
 
 /// The slow stretch's length.
@@ -119,6 +131,19 @@ impl Action for MoveToCatchPoint {
                 Kind::Length,
                 "How far the ball's distance ahead may be from `catch_distance` for a slide.",
             ),
+            ArgDef::new(
+                "part_slide",
+                Kind::Length,
+                "Facing about right already, with the ball clear ahead and further than this to the side, the robot slides only part of the way, to stop this far to the side of the ball; the rest is judged nearer.",
+            ),
+            ArgDef::new(
+                "clear_ahead",
+                Kind::Length,
+                "A ball at least this far ahead clears the robot's front as it slides past (half its length, the ball's radius and a margin).",
+            ),
+            TURN_ROOM_ARG,
+            TURN_CLEAR_ARG,
+            STAGING_ARG,
         ],
     };
 
@@ -132,8 +157,8 @@ impl Action for MoveToCatchPoint {
             _ => true,
         });
         if !moves
-            && s.wall_distance(s.me.at) < WALL_CLEAR + 40.0
-            && let Some(mm) = step_off_wall(s)
+            && s.wall_distance(s.me.at) < args[TURN_ROOM] + 40.0
+            && let Some(mm) = step_off_wall(s, args[TURN_ROOM])
         {
             return sideways(s, mm, timing, memory);
         }
@@ -148,10 +173,20 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
     let ahead = d.dot(unit(s.me.heading));
     let lateral = d.dot(right_of(s.me.heading));
     let in_band = (ahead - args[CATCH_DISTANCE]).abs() <= args[CATCH_BAND];
-    let slide = keep_off_walls(s, lateral);
+    let wall = args[TURN_ROOM];
+    let room = TurnRoom {
+        ball: args[TURN_CLEAR],
+        wall,
+    };
+    let how = SlideIn {
+        slow: args[SLOW_DISTANCE],
+        speed: args[SLOW_SPEED],
+        staging: args[STAGING],
+    };
+    let slide = keep_off_walls(s, lateral, wall);
     if in_band && slide.abs() < SMALLEST_MOVE && lateral.abs() >= SMALLEST_MOVE {
         // The slide runs into a wall: off it first, then judge again.
-        if let Some(mm) = step_off_wall(s) {
+        if let Some(mm) = step_off_wall(s, wall) {
             return sideways(s, mm, timing, memory);
         }
     }
@@ -161,22 +196,15 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
         let point = s.me.at + right_of(s.me.heading) * lateral;
         memory.target = Some(point);
         memory.catch_point = None;
-        return slide_in(
-            s,
-            point,
-            s.me.heading,
-            args[SLOW_DISTANCE],
-            args[SLOW_SPEED],
-            timing,
-        );
+        return slide_in(s, point, s.me.heading, &how, timing);
     }
     // The tangent catch-point from where the robot is now, kept off the walls.
     let Some(points) = catch_points(s.me.at, ball, args[CATCH_DISTANCE]) else {
         // Inside the catch circle: step aside, away from the ball.
-        return step_clear(s, ahead, lateral, timing, memory);
+        return sideways(s, clear_step(s, ahead, lateral, room), timing, memory);
     };
     let Some(plan) = best_catch(points, s.me.at, s.me.heading, ball, |p| {
-        s.wall_distance(p) >= WALL_CLEAR
+        s.wall_distance(p) >= wall
     }) else {
         // Both lie too near a wall (the ball is at one): catch it from the
         // pitch's side, facing the wall.
@@ -184,58 +212,47 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
         let face = (ball - point).y.atan2((ball - point).x);
         memory.target = Some(point);
         memory.catch_point = None;
-        return slide_in(
-            s,
-            point,
-            face,
-            args[SLOW_DISTANCE],
-            args[SLOW_SPEED],
-            timing,
-        );
+        return slide_in(s, point, face, &how, timing);
     };
     let face = plan.heading;
     let turn = wrap_angle(face - s.me.heading);
     // A robot against a wall cannot turn: its corners catch. Step off.
-    if s.wall_distance(s.me.at) < WALL_CLEAR
+    if s.wall_distance(s.me.at) < wall
         && turn.abs() > 2.0 * SMALLEST_TURN
-        && let Some(mm) = step_off_wall(s)
+        && let Some(mm) = step_off_wall(s, wall)
     {
         return sideways(s, mm, timing, memory);
     }
     // Facing about right already, far to the side and clear of the
     // ball: slide part of the way, the rest judged nearer.
-    if turn.abs() < 2.0 * SMALLEST_TURN && lateral.abs() > PART_SLIDE && ahead > CLEAR_AHEAD {
-        let part = keep_off_walls(s, lateral - lateral.signum() * PART_SLIDE);
+    if turn.abs() < 2.0 * SMALLEST_TURN
+        && lateral.abs() > args[PART_SLIDE]
+        && ahead > args[CLEAR_AHEAD]
+    {
+        let part = keep_off_walls(s, lateral - lateral.signum() * args[PART_SLIDE], wall);
         return sideways(s, part, timing, memory);
     }
     if turn.abs() < SMALLEST_TURN {
         // On the tangent already but not in the band (the firmware
         // cannot turn this little): slide if the ball clears, else
         // step aside and come again.
-        let mm = if ahead >= CLEAR_AHEAD {
-            keep_off_walls(s, lateral)
+        let mm = if ahead >= args[CLEAR_AHEAD] {
+            keep_off_walls(s, lateral, wall)
         } else {
             -lateral.signum() * args[CATCH_DISTANCE]
         };
         return sideways(s, mm, timing, memory);
     }
     // A turn this near the ball would swing the open arms into it.
-    if d.length() < TURN_SWEEP {
-        return step_clear(s, ahead, lateral, timing, memory);
+    if d.length() < room.ball {
+        return sideways(s, clear_step(s, ahead, lateral, room), timing, memory);
     }
     // Turn to face the ball from the tangent catch-point and slide there
     // in the same packet: replanning watches the slide, and a turn a few
     // degrees off is put right by the next decision on the way.
     memory.target = Some(plan.point);
     memory.catch_point = None;
-    slide_in(
-        s,
-        plan.point,
-        face,
-        args[SLOW_DISTANCE],
-        args[SLOW_SPEED],
-        timing,
-    )
+    slide_in(s, plan.point, face, &how, timing)
 }
 
 #[cfg(test)]
@@ -247,7 +264,7 @@ mod tests {
     use crate::plan::compile::Args;
     use crate::protocol::Instruction;
 
-    const ARGS: Args = Args([200.0, 100.0, 85.0, 35.0, 0.0, 0.0]);
+    const ARGS: Args = Args::of(&[200.0, 100.0, 85.0, 35.0, 250.0, 160.0, 175.0, 310.0, 220.0]);
 
     #[test]
     fn with_the_ball_in_the_band_it_slides_the_last_part_slowly() {
@@ -279,7 +296,7 @@ mod tests {
         }
         let t = m.target.expect("target");
         assert!(
-            t.distance(DVec2::new(0.0, 150.0)) >= TURN_SWEEP - 1.0,
+            t.distance(DVec2::new(0.0, 150.0)) >= ARGS[TURN_CLEAR] - 1.0,
             "{t}"
         );
         // 260 mm off and needing a turn: still too near to turn.

@@ -70,12 +70,7 @@ mod tests {
             at: DVec2::new(850.0, -60.0),
             heading: 0.0,
         });
-        let o = Reposition::act(
-            &s,
-            &Args([250.0, 600.0, 0.0, 0.0, 0.0, 0.0]),
-            &timing(),
-            &mut memory(),
-        );
+        let o = Reposition::act(&s, &Args::of(&[250.0, 600.0]), &timing(), &mut memory());
         assert_eq!(o.instructions, [Instruction::Strait(-250)]);
     }
 }

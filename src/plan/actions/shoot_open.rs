@@ -73,7 +73,7 @@ mod tests {
     fn shoot(s: &Situation) -> Order {
         ShootOpen::act(
             s,
-            &Args([0.1, 6f64.to_radians(), 0.0, 0.0, 0.0, 0.0]),
+            &Args::of(&[0.1, 6f64.to_radians()]),
             &timing(),
             &mut memory(),
         )
@@ -103,7 +103,7 @@ mod tests {
         // Within a larger tolerance, the turn and the kick in one packet.
         let o = ShootOpen::act(
             &s,
-            &Args([0.1, 30f64.to_radians(), 0.0, 0.0, 0.0, 0.0]),
+            &Args::of(&[0.1, 30f64.to_radians()]),
             &timing(),
             &mut memory(),
         );

@@ -49,7 +49,7 @@ mod tests {
         // ball at +75.5: a 14.5 degree clockwise turn and nothing else.
         let s = situation(DVec2::new(-600.0, 0.0), 90.0, Some(DVec2::ZERO));
         let mut m = memory();
-        let args = Args([150.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let args = Args::of(&[150.0]);
         let o = TurnToCatchPoint::act(&s, &args, &timing(), &mut m);
         let [Instruction::Spin(arcmin)] = o.instructions[..] else {
             panic!("{:?}", o.instructions)
