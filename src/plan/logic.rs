@@ -20,6 +20,8 @@ pub enum Atom {
     GrabbersOpen,
     /// The robot holds the ball.
     HasBall,
+    /// Its teammate holds the ball.
+    MateHasBall,
     /// The ball moves and the robot is within this many mm of it.
     NearKickedBall(f64),
     /// The robot faces the defending point within this many radians.

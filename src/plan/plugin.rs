@@ -163,7 +163,17 @@ pub fn assess_situations(
     state: Res<GameState>,
     goals: Query<&Goal>,
     balls: Query<(&Pose, &Velocity, &Tracking), With<Ball>>,
-    robots: Query<(Entity, &Pose, &Heading, &Tracking, Has<Controlled>), With<Robot>>,
+    robots: Query<
+        (
+            Entity,
+            &Pose,
+            &Heading,
+            &Tracking,
+            Has<Controlled>,
+            Option<&Grabbers>,
+        ),
+        With<Robot>,
+    >,
     setting: Setting,
     mut ours: Query<(Entity, &Controlled, &Grabbers, &mut Situation)>,
 ) {
@@ -198,22 +208,22 @@ pub fn assess_situations(
         heading: h.team,
     };
     for (entity, controlled, grabbers, mut situation) in &mut ours {
-        let Ok((_, pose, heading, tracking, _)) = robots.get(entity) else {
+        let Ok((_, pose, heading, tracking, ..)) = robots.get(entity) else {
             continue;
         };
         let others = robots
             .iter()
-            .filter(|(e, .., t, _)| *e != entity && seen(t));
-        let mate = others
-            .clone()
-            .find(|(.., ours)| *ours)
-            .map(|(_, p, h, ..)| facts(p, h));
+            .filter(|(e, .., t, _, _)| *e != entity && seen(t));
+        let mate = others.clone().find(|(.., ours, _)| *ours);
+        // Our own belief about the teammate's grabbers (open without one).
+        let mate_grabbers_open = mate.and_then(|(.., g)| g).is_none_or(|g| g.open);
+        let mate = mate.map(|(_, p, h, ..)| facts(p, h));
         // The last tick's list, refilled: no allocation once it has room.
         let mut opponents = std::mem::take(&mut situation.opponents);
         opponents.clear();
         opponents.extend(
             others
-                .filter(|(.., ours)| !*ours)
+                .filter(|(.., ours, _)| !*ours)
                 .map(|(_, p, h, ..)| facts(p, h)),
         );
         *situation = Situation::assess(
@@ -223,6 +233,7 @@ pub fn assess_situations(
                 freshness: tracking.freshness,
                 grabbers_open: grabbers.open,
                 mate,
+                mate_grabbers_open,
                 ball,
                 our_goal,
                 their_goal,

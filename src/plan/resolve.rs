@@ -212,6 +212,7 @@ impl Ctx<'_> {
             CondSpec::CanCatchBall => Cond::Atom(Atom::CanCatchBall),
             CondSpec::GrabbersOpen => Cond::Atom(Atom::GrabbersOpen),
             CondSpec::HasBall => Cond::Atom(Atom::HasBall),
+            CondSpec::MateHasBall => Cond::Atom(Atom::MateHasBall),
             CondSpec::FastestToBall => Cond::Atom(Atom::FastestToBall),
             CondSpec::BallInOurHalf => Cond::Atom(Atom::BallInOurHalf),
             CondSpec::BallSeen => Cond::Atom(Atom::BallSeen),

@@ -55,6 +55,8 @@ pub struct Seen {
     pub grabbers_open: bool,
     /// Its teammate, if seen.
     pub mate: Option<RobotFacts>,
+    /// Whether it believes its teammate's grabbers open (true without one).
+    pub mate_grabbers_open: bool,
     /// The ball, if seen.
     pub ball: Option<BallFacts>,
     /// Our goal.
@@ -77,6 +79,8 @@ pub struct Situation {
     /// Whether it believes it holds the ball: closed grabbers, and the ball
     /// unseen or within the catch zone's length plus the margin.
     pub has_ball: bool,
+    /// Whether it believes its teammate holds the ball, by the same rule.
+    pub mate_has_ball: bool,
     /// Its teammate, if seen.
     pub mate: Option<RobotFacts>,
     /// The opponents seen.
@@ -109,6 +113,7 @@ impl Default for Situation {
             freshness: Freshness::Unseen,
             grabbers_open: true,
             has_ball: false,
+            mate_has_ball: false,
             mate: None,
             opponents: Vec::new(),
             ball: None,
@@ -124,6 +129,20 @@ impl Default for Situation {
     }
 }
 
+/// Whether a robot at `r` whose grabbers are believed open or not holds
+/// the ball: closed grabbers hold it when it is unseen (hidden between
+/// them) or seen where a held ball sits: near, and ahead within the held
+/// zone's width. A ball seen elsewhere after a close is a miss.
+fn holds_ball(r: &RobotFacts, grabbers_open: bool, ball: Option<BallFacts>, b: &Beliefs) -> bool {
+    !grabbers_open
+        && ball.is_none_or(|ball| {
+            let d = ball.at - r.at;
+            let near = d.length() <= b.catch_zone_length + b.has_ball_margin;
+            let ahead = d.dot(unit(r.heading)) >= 0.0 || b.has_ball_width >= 10_000.0;
+            near && ahead && d.dot(right_of(r.heading)).abs() <= b.has_ball_width / 2.0
+        })
+}
+
 impl Situation {
     /// Derive the facts from what is seen, with the plan's beliefs.
     pub fn assess(seen: Seen, opponents: Vec<RobotFacts>, b: &Beliefs) -> Situation {
@@ -133,6 +152,7 @@ impl Situation {
             freshness,
             grabbers_open,
             mate,
+            mate_grabbers_open,
             ball,
             our_goal,
             their_goal,
@@ -143,16 +163,8 @@ impl Situation {
             let aside = d.dot(right_of(me.heading)).abs();
             (0.0..=b.catch_zone_length).contains(&ahead) && aside <= b.catch_zone_width / 2.0
         });
-        // Closed grabbers hold the ball when it is unseen (hidden between
-        // them) or seen where a held ball sits: near, and ahead within the
-        // held zone's width. A ball seen elsewhere after a close is a miss.
-        let has_ball = !grabbers_open
-            && ball.is_none_or(|ball| {
-                let d = ball.at - me.at;
-                let near = d.length() <= b.catch_zone_length + b.has_ball_margin;
-                let ahead = d.dot(unit(me.heading)) >= 0.0 || b.has_ball_width >= 10_000.0;
-                near && ahead && d.dot(right_of(me.heading)).abs() <= b.has_ball_width / 2.0
-            });
+        let has_ball = holds_ball(&me, grabbers_open, ball, b);
+        let mate_has_ball = mate.is_some_and(|m| holds_ball(&m, mate_grabbers_open, ball, b));
         let (at, v) = ball.map_or((their_goal.centre, DVec2::ZERO), |b| (b.at, b.velocity));
         let defend_point = geometry::defend_point(
             our_goal.centre,
@@ -173,6 +185,7 @@ impl Situation {
             freshness,
             grabbers_open,
             has_ball,
+            mate_has_ball,
             mate,
             opponents,
             ball,
@@ -246,6 +259,7 @@ impl Situation {
             Atom::CanCatchBall => self.ball_in_catch_zone,
             Atom::GrabbersOpen => self.grabbers_open,
             Atom::HasBall => self.has_ball,
+            Atom::MateHasBall => self.mate_has_ball,
             Atom::NearKickedBall(d) => {
                 self.ball_moving && ball.is_some_and(|b| (b.at - me.at).length() <= d)
             }
@@ -351,6 +365,7 @@ mod tests {
             freshness: Freshness::Fresh,
             grabbers_open: open,
             mate: None,
+            mate_grabbers_open: true,
             ball: ball.map(|at| BallFacts {
                 at,
                 velocity: DVec2::ZERO,
@@ -398,6 +413,33 @@ mod tests {
         let far = Some(DVec2::new(360.0, 0.0));
         assert!(!Situation::assess(seen(DVec2::ZERO, 0.0, far, false), vec![], &b).has_ball);
         assert!(Situation::assess(seen(DVec2::ZERO, 0.0, None, false), vec![], &b).has_ball);
+    }
+
+    #[test]
+    fn the_teammate_holds_the_ball_by_the_same_rule() {
+        let b = beliefs();
+        let ball = Some(DVec2::new(500.0, 0.0));
+        let with_mate = |open: bool, mate_at: DVec2| {
+            let mut seen = seen(DVec2::ZERO, 0.0, ball, true);
+            seen.mate = Some(RobotFacts {
+                at: mate_at,
+                heading: 0.0,
+            });
+            seen.mate_grabbers_open = open;
+            Situation::assess(seen, vec![], &b)
+        };
+        let s = with_mate(false, DVec2::new(380.0, 0.0));
+        assert!(s.mate_has_ball && s.holds(&Atom::MateHasBall) && !s.has_ball);
+        assert!(
+            !with_mate(true, DVec2::new(380.0, 0.0)).mate_has_ball,
+            "open"
+        );
+        assert!(
+            !with_mate(false, DVec2::new(0.0, 600.0)).mate_has_ball,
+            "a miss"
+        );
+        let alone = Situation::assess(seen(DVec2::ZERO, 0.0, ball, true), vec![], &b);
+        assert!(!alone.mate_has_ball, "no teammate");
     }
 
     #[test]

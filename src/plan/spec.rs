@@ -100,6 +100,8 @@ pub enum CondSpec {
     GrabbersOpen,
     /// The robot holds the ball.
     HasBall,
+    /// Its teammate holds the ball (the same belief, of the teammate).
+    MateHasBall,
     /// The ball is moving and the robot is within this distance of it.
     NearKickedBall(Arg),
     /// The robot faces the defending point within this angle.
