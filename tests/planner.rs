@@ -48,6 +48,7 @@ struct Facts {
     me: RobotFacts,
     grabbers_open: bool,
     mate: Option<RobotFacts>,
+    mate_grabbers_open: bool,
     opponents: Vec<RobotFacts>,
     ball: Option<BallFacts>,
 }
@@ -58,6 +59,7 @@ fn facts(me: RobotFacts, ball: Option<(f64, f64, f64, f64)>, opponents: Vec<Robo
         me,
         grabbers_open: true,
         mate: Some(robot(600.0, 600.0, 180.0)),
+        mate_grabbers_open: true,
         opponents,
         ball: ball.map(|(x, y, vx, vy)| BallFacts {
             at: DVec2::new(x, y),
@@ -91,7 +93,11 @@ fn scene(role: Role, f: &Facts) -> Scene {
         plate: other,
         at: at(m),
         heading: m.heading.to_degrees(),
-        grabbers: SceneGrabbers::Open,
+        grabbers: if f.mate_grabbers_open {
+            SceneGrabbers::Open
+        } else {
+            SceneGrabbers::Closed
+        },
     }));
     let plates = [PlateColor::Green, PlateColor::Pink];
     assert!(f.opponents.len() <= 2, "a side has two robots");
@@ -339,6 +345,49 @@ fn appendix_d1_defend_rows() {
         choice(Role::Defender, &f).2,
         vec![Instruction::GrabberClose]
     );
+}
+
+/// `game.ron`'s defender follows a kicked ball, but not one our attacker
+/// holds in their half: following it there, the defender pushed the
+/// attacker along and blocked its turns with the ball. In our half it
+/// still follows (it stays by a ball the attacker may lose near our
+/// goal); the 2016 plan follows either.
+#[test]
+fn the_defender_does_not_follow_a_ball_its_teammate_carries_in_their_half() {
+    // The ball rolling past 360 mm from the defender, in their half.
+    let loose = facts(
+        robot(300.0, 0.0, 90.0),
+        Some((500.0, 300.0, 300.0, 0.0)),
+        vec![],
+    );
+    // Our attacker just behind the ball, facing it: about to catch it, or
+    // (grabbers closed) carrying it.
+    let catching = Facts {
+        mate: Some(robot(500.0, 180.0, 90.0)),
+        ..loose.clone()
+    };
+    let carried = Facts {
+        mate_grabbers_open: false,
+        ..catching.clone()
+    };
+    let action = |plan: &Plan, f: &Facts| choice_with(plan, Role::Defender, f).1;
+    let follow = Some("FollowBall".to_string());
+    assert_eq!(action(&play(), &loose), follow);
+    assert_eq!(action(&play(), &catching), follow);
+    let (goal, act, _) = choice_with(&play(), Role::Defender, &carried);
+    assert_eq!(goal, "Defend");
+    assert!(act.is_some() && act != follow, "{act:?}");
+    assert_eq!(action(&game(), &carried), follow, "the seed follows it");
+    // The same 900 mm further back, in our half (and over 900 mm from our
+    // goal, where game.ron's defender would go for the ball itself).
+    let back = |f: &Facts| {
+        let mut f = f.clone();
+        f.me.at.x -= 900.0;
+        f.mate.as_mut().expect("mate").at.x -= 900.0;
+        f.ball.as_mut().expect("ball").at.x -= 900.0;
+        f
+    };
+    assert_eq!(action(&play(), &back(&carried)), follow, "in our half");
 }
 
 #[test]
