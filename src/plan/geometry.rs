@@ -313,6 +313,12 @@ pub fn clear_run(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -> 
     Some(run.max(0.0) * len.signum())
 }
 
+/// How far `p` is inside the box of half-sizes `half` around the origin
+/// (negative outside): its distance to the nearest edge.
+pub fn depth_inside(p: DVec2, half: DVec2) -> f64 {
+    (half.x - p.x.abs()).min(half.y - p.y.abs())
+}
+
 /// A sideways move of `len` along `dir` from `from`, shortened so that it
 /// stays at least `clear` inside the box of half-sizes `half`: to the
 /// farthest clear point on the way ([`clear_run`]) when it starts clear;
@@ -322,8 +328,7 @@ pub fn keep_inside(from: DVec2, dir: DVec2, len: f64, half: DVec2, clear: f64) -
     if let Some(run) = clear_run(from, dir, len, half, clear) {
         return run;
     }
-    let inside = |p: DVec2| (half.x - p.x.abs()).min(half.y - p.y.abs());
-    if inside(from + dir * len) < inside(from) {
+    if depth_inside(from + dir * len, half) < depth_inside(from, half) {
         0.0
     } else {
         len

@@ -206,7 +206,7 @@ impl Situation {
         if self.field_half == DVec2::ZERO {
             return f64::INFINITY;
         }
-        (self.field_half.x - p.x.abs()).min(self.field_half.y - p.y.abs())
+        geometry::depth_inside(p, self.field_half)
     }
 
     /// The unit vector from the wall nearest `p` into the pitch.

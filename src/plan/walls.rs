@@ -285,7 +285,12 @@ mod tests {
         let mut order = vec![Instruction::SpdSet(255); 19];
         order.push(Instruction::Strait(2600));
         let out = keep_on_pitch(DVec2::new(1300.0, 0.0), -FRAC_PI_2, LIMITS, &order).unwrap();
-        assert!(fits_packet(&out));
+        // Checked by the encoder itself, not the helper under test.
+        let payload = crate::protocol::abi::encode(&out).len();
+        assert!(
+            payload <= crate::protocol::packet::MAX_ROBOT_PAYLOAD,
+            "{payload}"
+        );
         assert_eq!(out.last(), Some(&Instruction::Strait(1800)));
     }
 }

@@ -123,14 +123,9 @@ mod tests {
     use crate::plan::compile::Args;
     use crate::plan::situation::BallFacts;
 
-    /// `game.ron`'s args.
+    /// `game.ron`'s args: speed, slack, turn preference, goal-line margin.
     fn args() -> Args {
-        let mut a = Args::default();
-        a.0[SPEED] = 340.0;
-        a.0[SLACK] = 0.3;
-        a.0[TURN_PREFERENCE] = 0.35;
-        a.0[GOAL_LINE_MARGIN] = 150.0;
-        a
+        Args::of(&[340.0, 0.3, 0.35, 150.0])
     }
 
     #[test]
