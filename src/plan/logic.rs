@@ -44,6 +44,8 @@ pub enum Atom {
     BallSeen,
     /// The ball is within this many mm of the robot.
     BallWithin(f64),
+    /// An opponent is seen within this many mm of the robot's centre.
+    OpponentWithin(f64),
     /// A shot at the open part of their goal clears every opponent by this many mm.
     ShotOpen(f64),
     /// The moving ball's path crosses our goal line within the mouth widened by this many mm each side.
@@ -115,6 +117,7 @@ pub fn describe_atom(a: &Atom) -> String {
         Atom::BallNearOurGoal(d) => format!("BallNearOurGoal({d} mm)"),
         Atom::BallHeadingToOurGoal(r) => format!("BallHeadingToOurGoal({})", deg(r)),
         Atom::BallWithin(d) => format!("BallWithin({d} mm)"),
+        Atom::OpponentWithin(d) => format!("OpponentWithin({d} mm)"),
         Atom::ShotOpen(d) => format!("ShotOpen({d} mm)"),
         Atom::BallOnTarget(d) => format!("BallOnTarget({d} mm)"),
         Atom::GoalSideOfBall(d) => format!("GoalSideOfBall({d} mm)"),

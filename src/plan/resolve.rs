@@ -250,6 +250,11 @@ impl Ctx<'_> {
             CondSpec::BallWithin(a) => {
                 Cond::Atom(Atom::BallWithin(with("BallWithin", a, Kind::Length)?))
             }
+            CondSpec::OpponentWithin(a) => Cond::Atom(Atom::OpponentWithin(with(
+                "OpponentWithin",
+                a,
+                Kind::Length,
+            )?)),
             CondSpec::ShotOpen(a) => Cond::Atom(Atom::ShotOpen(with("ShotOpen", a, Kind::Length)?)),
             CondSpec::BallOnTarget(a) => {
                 Cond::Atom(Atom::BallOnTarget(with("BallOnTarget", a, Kind::Length)?))

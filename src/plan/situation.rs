@@ -285,6 +285,7 @@ impl Situation {
             Atom::BallInOurHalf => ball.is_some_and(|b| b.at.x < 0.0),
             Atom::BallSeen => ball.is_some(),
             Atom::BallWithin(d) => ball.is_some_and(|b| (b.at - me.at).length() <= d),
+            Atom::OpponentWithin(d) => self.opponents.iter().any(|o| o.at.distance(me.at) <= d),
             Atom::ShotOpen(d) => self.open_shot().clearance >= d,
             Atom::BallNearTheirGoal(d) => {
                 ball.is_some_and(|b| (b.at - self.their_goal.centre).length() < d)
@@ -440,6 +441,20 @@ mod tests {
         );
         let alone = Situation::assess(seen(DVec2::ZERO, 0.0, ball, true), vec![], &b);
         assert!(!alone.mate_has_ball, "no teammate");
+    }
+
+    #[test]
+    fn an_opponent_is_within_a_distance_of_the_robots_centre() {
+        let b = beliefs();
+        let with = |at: DVec2| {
+            let opponent = RobotFacts { at, heading: 0.0 };
+            Situation::assess(seen(DVec2::ZERO, 0.0, None, true), vec![opponent], &b)
+        };
+        let near = Atom::OpponentWithin(400.0);
+        assert!(with(DVec2::new(300.0, 200.0)).holds(&near));
+        assert!(!with(DVec2::new(300.0, 300.0)).holds(&near), "424 mm off");
+        let alone = Situation::assess(seen(DVec2::ZERO, 0.0, None, true), vec![], &b);
+        assert!(!alone.holds(&near), "no opponent seen");
     }
 
     #[test]

@@ -124,6 +124,8 @@ pub enum CondSpec {
     BallSeen,
     /// The ball is within this distance of the robot.
     BallWithin(Arg),
+    /// An opponent is seen within this distance of the robot's centre.
+    OpponentWithin(Arg),
     /// A shot from the ball at the open part of their goal clears every
     /// opponent's line by this much.
     ShotOpen(Arg),
