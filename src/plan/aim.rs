@@ -3,20 +3,24 @@
 //! The 2016 planner aimed at the centre of their goal, which is where a
 //! goalkeeper stands. [`open_aim`] samples the mouth (inside its posts by
 //! the ball's radius and a margin) and scores each point by its clearance:
-//! the least distance of any opponent's centre from the shot's line, less a
-//! robot's half width. The best clearance wins; of equal ones, the point
-//! nearer the centre. A negative clearance means every line runs into a
-//! robot: the shot is blocked, and the plan passes or repositions instead.
+//! the least distance of the ball's edge, along the shot's line, from any
+//! robot's outline, its arms counted open (`plan::outline`). The best
+//! clearance wins; of equal ones, the point nearer the centre. A negative
+//! clearance means every line runs into a robot: the shot is blocked, and
+//! the plan passes or repositions instead.
+//!
+//! Until issue 15's sixteenth pass a robot was a disc of 110 mm round its
+//! centre. A keeper facing the ball holds its open arms out to about
+//! 250 mm either side, so shots judged open ran into them: of 777 shots at
+//! their goal in 100 matches against `basic.ron`, 155 went in and 442
+//! were stopped by the keeper (docs/play.md).
 
 use glam::DVec2;
 
-use super::geometry::distance_to_segment;
+use super::outline::{BALL_RADIUS, distance_from_line};
 
 /// How many points of the mouth are tried.
 pub const SAMPLES: usize = 13;
-
-/// Half a robot's width, mm: what a line must clear of a robot's centre.
-pub const ROBOT_HALF_WIDTH: f64 = 110.0;
 
 /// How far inside each post the shot aims at most, mm.
 pub const POST_MARGIN: f64 = 80.0;
@@ -26,19 +30,20 @@ pub const POST_MARGIN: f64 = 80.0;
 pub struct Aim {
     /// Where on the goal line to shoot.
     pub point: DVec2,
-    /// The least distance of an opponent from the line, less a robot's half
-    /// width; negative when blocked.
+    /// The least distance of the ball's edge, along the line, from a
+    /// robot's outline; negative when blocked.
     pub clearance: f64,
 }
 
 /// The open part of the goal mouth `mouth` wide at `centre` for a shot from
-/// `from`, away from the robots at `robots`.
-pub fn open_aim(from: DVec2, centre: DVec2, mouth: f64, robots: &[DVec2]) -> Aim {
+/// `from`, away from the robots at `robots` (where each stands, and where
+/// it faces), their open arms counted `arm` mm long.
+pub fn open_aim(from: DVec2, centre: DVec2, mouth: f64, robots: &[(DVec2, f64)], arm: f64) -> Aim {
     let half = (mouth / 2.0 - POST_MARGIN).max(0.0);
     let clearance = |p: DVec2| {
         robots
             .iter()
-            .map(|&r| distance_to_segment(r, from, p) - ROBOT_HALF_WIDTH)
+            .map(|&(at, heading)| distance_from_line(from, p, at, heading, arm) - BALL_RADIUS)
             .fold(f64::INFINITY, f64::min)
     };
     (0..SAMPLES)
@@ -67,11 +72,16 @@ pub fn open_aim(from: DVec2, centre: DVec2, mouth: f64, robots: &[DVec2]) -> Aim
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan::outline::ARM;
 
     const GOAL: DVec2 = DVec2::new(1455.0, 0.0);
 
+    /// Facing the shooter at the origin.
+    const FACING: f64 = std::f64::consts::PI;
+
     fn aim(robots: &[DVec2]) -> Aim {
-        open_aim(DVec2::ZERO, GOAL, 650.0, robots)
+        let robots: Vec<(DVec2, f64)> = robots.iter().map(|&r| (r, FACING)).collect();
+        open_aim(DVec2::ZERO, GOAL, 650.0, &robots, ARM)
     }
 
     #[test]
@@ -93,5 +103,22 @@ mod tests {
     fn a_robot_in_front_of_the_shooter_blocks_every_line() {
         let a = aim(&[DVec2::new(200.0, 0.0)]);
         assert!(a.clearance < 0.0, "{a:?}");
+    }
+
+    #[test]
+    fn a_keepers_open_arms_close_lines_its_chassis_leaves_open() {
+        // A keeper 500 mm out from the centre of the goal, facing a shot
+        // from 1 m further out: its chassis leaves the corners open, its
+        // open arms do not.
+        let keeper = DVec2::new(955.0, 0.0);
+        let from = DVec2::new(-45.0, 0.0);
+        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], ARM);
+        assert!(a.clearance < 0.0, "{a:?}");
+        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], 0.0);
+        assert!(a.clearance > 0.0, "{a:?}");
+        // Turned side on, its arms point along the shot: a corner opens.
+        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING / 2.0)], ARM);
+        assert!(a.clearance > 0.0, "{a:?}");
+        assert!(a.point.y.abs() > 150.0, "{a:?}");
     }
 }

@@ -25,6 +25,7 @@ pub mod files;
 pub mod geometry;
 pub mod keyed;
 pub mod logic;
+pub mod outline;
 pub mod params;
 pub mod plugin;
 pub mod reload;

@@ -158,11 +158,14 @@ pub struct Beliefs {
     /// A STRAIT longer than this goes in parts (`plan::walls`), mm (0, the
     /// 2016 planner: any length).
     pub longest_move: f64,
+    /// A shot's line must clear another robot's outline with this much of
+    /// each open arm counted (`plan::aim`), mm (0: the chassis alone).
+    pub shot_arm: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 13] = [
+    pub const PARAMS: [(&'static str, Kind); 14] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -176,10 +179,11 @@ impl Beliefs {
         ("turn_sweep", Kind::Length),
         ("wall_clear", Kind::Length),
         ("longest_move", Kind::Length),
+        ("shot_arm", Kind::Length),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 13]) -> Beliefs {
+    pub fn from_values(v: [f64; 14]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -194,6 +198,7 @@ impl Beliefs {
             turn_sweep: v[10],
             wall_clear: v[11],
             longest_move: v[12],
+            shot_arm: v[13],
         }
     }
 
@@ -276,7 +281,7 @@ mod tests {
 
     #[test]
     fn the_time_to_reach_counts_the_turn() {
-        let mut v = [0.0; 13];
+        let mut v = [0.0; Beliefs::PARAMS.len()];
         v[8] = 300.0;
         let nearest = Beliefs::from_values(v);
         let ball = glam::DVec2::new(600.0, 0.0);

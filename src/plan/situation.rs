@@ -103,6 +103,9 @@ pub struct Situation {
     pub extensions: bool,
     /// Half the pitch's length and width, mm (zero when unknown).
     pub field_half: DVec2,
+    /// How much of another robot's open arm a shot must clear, mm
+    /// (`shot_arm`).
+    pub shot_arm: f64,
 }
 
 impl Default for Situation {
@@ -125,6 +128,7 @@ impl Default for Situation {
             nearest_to_ball: false,
             extensions: false,
             field_half: DVec2::ZERO,
+            shot_arm: super::outline::ARM,
         }
     }
 }
@@ -197,6 +201,7 @@ impl Situation {
             nearest_to_ball,
             extensions: false,
             field_half: DVec2::ZERO,
+            shot_arm: b.shot_arm,
         }
     }
 
@@ -226,13 +231,19 @@ impl Situation {
 
     /// The best shot at their goal from `from`.
     pub fn open_shot_from(&self, from: DVec2) -> super::aim::Aim {
-        let robots: Vec<DVec2> = self
+        let robots: Vec<(DVec2, f64)> = self
             .opponents
             .iter()
             .chain(&self.mate)
-            .map(|r| r.at)
+            .map(|r| (r.at, r.heading))
             .collect();
-        super::aim::open_aim(from, self.their_goal.centre, self.their_goal.mouth, &robots)
+        super::aim::open_aim(
+            from,
+            self.their_goal.centre,
+            self.their_goal.mouth,
+            &robots,
+            self.shot_arm,
+        )
     }
 
     /// Where the ball's path crosses our goal line (its `y`), if it moves
@@ -356,6 +367,7 @@ mod tests {
             turn_sweep: 0.0,
             wall_clear: 0.0,
             longest_move: 0.0,
+            shot_arm: 140.0,
         }
     }
 

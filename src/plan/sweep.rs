@@ -38,44 +38,19 @@ use glam::DVec2;
 use super::actions::{amend, spin, turn_of};
 use super::decision::{Decided, DecisionClock};
 use super::geometry::{ray_enters_our_goal, right_of, step_away, unit};
+use super::outline::{self, ARM, BALL_RADIUS, HALF};
 use super::reload::ActivePlan;
 use super::situation::{GoalFacts, Situation};
 use crate::protocol::Instruction;
 use crab_firmware::command::mv_parts;
 
-/// The robot's outline in its own frame (x forward, mm): a 220 mm square
-/// chassis with a grabber arm 140 mm long at each front corner, standing
-/// out 95 degrees from forward when open, the tips meeting 10 mm either
-/// side of the centre line ahead of the front when closed (the 2016
-/// robot, and the simulator's).
-const HALF: f64 = 110.0;
-const ARM: f64 = 140.0;
-const ARM_OPEN: f64 = 1.66;
-/// The ball's radius and a margin for the camera's error, mm.
-const BALL_REACH: f64 = 25.0 + 10.0;
-
-/// The arms' angle from forward, radians: open, or closed with the tips
-/// 10 mm either side of the centre line.
-fn arm_angle(open: bool) -> f64 {
-    if open {
-        ARM_OPEN
-    } else {
-        -((HALF - 10.0) / ARM).asin()
-    }
-}
+/// The ball's radius and a margin for the camera's error, mm: how near
+/// the outline (`plan::outline`) a ball counts as met.
+const BALL_REACH: f64 = BALL_RADIUS + 10.0;
 
 /// Whether a ball centred at `b` (robot frame) touches the outline.
 fn touches(b: DVec2, open: bool) -> bool {
-    let r = BALL_REACH;
-    if b.x.abs() <= HALF + r && b.y.abs() <= HALF + r {
-        return true;
-    }
-    let angle = arm_angle(open);
-    [1.0, -1.0].into_iter().any(|side: f64| {
-        let base = DVec2::new(HALF, side * HALF);
-        let tip = base + DVec2::new(angle.cos(), side * angle.sin()) * ARM;
-        super::replan::distance_to_segment(b, base, tip) <= r
-    })
+    outline::touches(b, open, BALL_REACH)
 }
 
 /// Whether turning by `turn` (counter-clockwise radians) from `heading`
@@ -93,7 +68,7 @@ pub fn turn_sweeps(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) 
 /// How far the radius from the robot's centre reaches when it turns: the
 /// farthest point of its outline, and the ball's reach, mm.
 fn turn_reach(open: bool) -> f64 {
-    let angle = arm_angle(open);
+    let angle = outline::arm_angle(open);
     let tip = DVec2::new(HALF + angle.cos() * ARM, HALF + angle.sin() * ARM);
     tip.length().max(HALF * std::f64::consts::SQRT_2) + BALL_REACH
 }
@@ -102,14 +77,11 @@ fn turn_reach(open: bool) -> f64 {
 /// radians: an arm's corner meets the ball at a slant, not on its tangent.
 const PUSH_SPREAD: f64 = 0.26;
 
-/// The ball's radius, mm: it is in once its centre is within the mouth
-/// widened by it.
-const BALL_RADIUS: f64 = 25.0;
-
 /// Whether a ball batted from `ball` along `push` may go into our goal
 /// (`goal`): the push, or the push turned by [`PUSH_SPREAD`] either way,
 /// crosses our goal line between the posts.
 fn into_our_goal(ball: DVec2, push: DVec2, goal: &GoalFacts) -> bool {
+    // The ball is in once its centre is within the mouth widened by it.
     let half = goal.mouth / 2.0 + BALL_RADIUS;
     [-PUSH_SPREAD, 0.0, PUSH_SPREAD].into_iter().any(|a| {
         let dir = DVec2::from_angle(a).rotate(push);
