@@ -5,10 +5,11 @@
 //! shot whose line would run into a robot's open arms (`plan::aim`). Open,
 //! the arms stand out sideways from the front corners, so a robot facing
 //! the ball is about 500 mm across, where its chassis is 220: a shot
-//! judged against the chassis alone ran into a keeper's arms. Of 777
-//! shots at their goal in 100 matches against `basic.ron`, 505 were
-//! stopped by a robot, and judged against this outline at the kick, 465 of
-//! those had no clear line (docs/play.md, issue 15's sixteenth pass).
+//! judged against the chassis alone ran into a keeper's arms. Of 690
+//! shots at their goal from within 1.3 m in 100 matches against
+//! `basic.ron`, 531 were stopped by a robot, and judged against this
+//! outline at the kick, 491 of those had no clear line (docs/play.md,
+//! issue 15's sixteenth pass).
 //!
 //! The camera sees plates, not arms, so another team's robot counts with
 //! its arms open: a robot without the ball, which is what stands in a
@@ -107,7 +108,7 @@ pub fn distance_from_line(a: DVec2, b: DVec2, at: DVec2, heading: f64, arm: f64)
         [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)].map(|(x, y)| DVec2::new(x, y) * HALF);
     let edges = (0..4).map(|k| (corners[k], corners[(k + 1) % 4]));
     edges
-        .chain(arms_of(true, arm).into_iter().filter(|_| arm > 0.0))
+        .chain(arms_of(true, arm))
         .map(|(c, d)| segment_distance(a, b, c, d))
         .fold(f64::INFINITY, f64::min)
 }
@@ -143,8 +144,7 @@ mod tests {
     fn open_arms_widen_a_robot_facing_the_line_to_about_half_a_metre() {
         // A keeper at the origin facing -x (towards a shooter at -x): a
         // shot along x at y = 200 clears its chassis, but meets its open
-        // left arm (its left is -y when facing -x, so the line at +y meets
-        // the right arm, which stands out to +y).
+        // right arm, which stands out to +y (facing -x, its right is +y).
         let (a, b) = (DVec2::new(-1000.0, 200.0), DVec2::new(1000.0, 200.0));
         let keeper = std::f64::consts::PI;
         assert_eq!(distance_from_line(a, b, DVec2::ZERO, keeper, ARM), 0.0);
