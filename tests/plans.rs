@@ -179,7 +179,7 @@ const INVALID: [(&str, &str, &str); 20] = [
     (
         "param_changes_unit",
         "5:9",
-        "param `replan_arrived` is a time (S) here, but tests/plans/base.ron:35:9 gives it as a length (Mm)",
+        "param `replan_arrived` is a time (S) here, but tests/plans/base.ron:36:9 gives it as a length (Mm)",
     ),
     (
         "extended_file_error",
@@ -324,7 +324,7 @@ fn crab_check_prints_summaries_or_errors() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("plans/game.ron (with plans/common.ron): ok: 80 params; defender 11 rules, attacker 8 rules; 10 goals; 1 interrupts"),
+        out.contains("plans/game.ron (with plans/common.ron): ok: 87 params; defender 11 rules, attacker 8 rules; 10 goals; 1 interrupts"),
         "{out}"
     );
     assert_eq!(out.lines().count(), 3);

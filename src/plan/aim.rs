@@ -22,7 +22,8 @@ use super::outline::{BALL_RADIUS, distance_from_line};
 /// How many points of the mouth are tried.
 pub const SAMPLES: usize = 13;
 
-/// How far inside each post the shot aims at most, mm.
+/// How far inside each post a shot aims at most, mm: the `post_margin`
+/// `plans/common.ron` gives, and a `Situation`'s by default.
 pub const POST_MARGIN: f64 = 80.0;
 
 /// An aim point and its clearance, mm.
@@ -37,9 +38,17 @@ pub struct Aim {
 
 /// The open part of the goal mouth `mouth` wide at `centre` for a shot from
 /// `from`, away from the robots at `robots` (where each stands, and where
-/// it faces), their open arms counted `arm` mm long.
-pub fn open_aim(from: DVec2, centre: DVec2, mouth: f64, robots: &[(DVec2, f64)], arm: f64) -> Aim {
-    let half = (mouth / 2.0 - POST_MARGIN).max(0.0);
+/// it faces), their open arms counted `arm` mm long, aiming no nearer a
+/// post than `post_margin`.
+pub fn open_aim(
+    from: DVec2,
+    centre: DVec2,
+    mouth: f64,
+    robots: &[(DVec2, f64)],
+    arm: f64,
+    post_margin: f64,
+) -> Aim {
+    let half = (mouth / 2.0 - post_margin).max(0.0);
     let clearance = |p: DVec2| {
         robots
             .iter()
@@ -81,7 +90,7 @@ mod tests {
 
     fn aim(robots: &[DVec2]) -> Aim {
         let robots: Vec<(DVec2, f64)> = robots.iter().map(|&r| (r, FACING)).collect();
-        open_aim(DVec2::ZERO, GOAL, 650.0, &robots, ARM)
+        open_aim(DVec2::ZERO, GOAL, 650.0, &robots, ARM, POST_MARGIN)
     }
 
     #[test]
@@ -100,6 +109,20 @@ mod tests {
     }
 
     #[test]
+    fn the_aim_stays_post_margin_inside_the_posts() {
+        // A keeper's chassis on the centre: the best line is at a post's
+        // margin, as far from it as the aim may go.
+        let keeper = [(DVec2::new(1400.0, 0.0), FACING)];
+        for margin in [80.0, 150.0] {
+            let a = open_aim(DVec2::ZERO, GOAL, 650.0, &keeper, 0.0, margin);
+            assert!(
+                (a.point.y.abs() - (325.0 - margin)).abs() < 1e-9,
+                "{margin}: {a:?}"
+            );
+        }
+    }
+
+    #[test]
     fn a_robot_in_front_of_the_shooter_blocks_every_line() {
         let a = aim(&[DVec2::new(200.0, 0.0)]);
         assert!(a.clearance < 0.0, "{a:?}");
@@ -112,12 +135,19 @@ mod tests {
         // open arms do not.
         let keeper = DVec2::new(955.0, 0.0);
         let from = DVec2::new(-45.0, 0.0);
-        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], ARM);
+        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], ARM, POST_MARGIN);
         assert!(a.clearance < 0.0, "{a:?}");
-        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], 0.0);
+        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING)], 0.0, POST_MARGIN);
         assert!(a.clearance > 0.0, "{a:?}");
         // Turned side on, its arms point along the shot: a corner opens.
-        let a = open_aim(from, GOAL, 650.0, &[(keeper, FACING / 2.0)], ARM);
+        let a = open_aim(
+            from,
+            GOAL,
+            650.0,
+            &[(keeper, FACING / 2.0)],
+            ARM,
+            POST_MARGIN,
+        );
         assert!(a.clearance > 0.0, "{a:?}");
         assert!(a.point.y.abs() > 150.0, "{a:?}");
     }

@@ -161,11 +161,13 @@ pub struct Beliefs {
     /// A shot's line must clear another robot's outline with this much of
     /// each open arm counted (`plan::aim`), mm (0: the chassis alone).
     pub shot_arm: f64,
+    /// A shot aims no nearer a post than this, mm (`plan::aim`).
+    pub post_margin: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 14] = [
+    pub const PARAMS: [(&'static str, Kind); 15] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -180,10 +182,11 @@ impl Beliefs {
         ("wall_clear", Kind::Length),
         ("longest_move", Kind::Length),
         ("shot_arm", Kind::Length),
+        ("post_margin", Kind::Length),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 14]) -> Beliefs {
+    pub fn from_values(v: [f64; 15]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -199,6 +202,7 @@ impl Beliefs {
             wall_clear: v[11],
             longest_move: v[12],
             shot_arm: v[13],
+            post_margin: v[14],
         }
     }
 
@@ -237,11 +241,15 @@ pub struct Replanning {
     /// ... when the robot is further than this from the path its
     /// instructions trace, mm.
     pub replan_off_course: f64,
+    /// While the grabbers open or close, nothing is news while the ball is
+    /// within this of the robot (or unseen): the firmware finishes the
+    /// grab or the release first, mm.
+    pub replan_grab_reach: f64,
 }
 
 impl Replanning {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 7] = [
+    pub const PARAMS: [(&'static str, Kind); 8] = [
         ("replan_limit", Kind::Time),
         ("replan_ball_moved", Kind::Length),
         ("replan_path_clearance", Kind::Length),
@@ -249,10 +257,11 @@ impl Replanning {
         ("replan_turned", Kind::Angle),
         ("replan_still", Kind::Time),
         ("replan_off_course", Kind::Length),
+        ("replan_grab_reach", Kind::Length),
     ];
 
     /// From values in the order of [`Replanning::PARAMS`].
-    pub fn from_values(v: [f64; 7]) -> Replanning {
+    pub fn from_values(v: [f64; 8]) -> Replanning {
         Replanning {
             replan_limit: v[0],
             replan_ball_moved: v[1],
@@ -261,6 +270,7 @@ impl Replanning {
             replan_turned: v[4],
             replan_still: v[5],
             replan_off_course: v[6],
+            replan_grab_reach: v[7],
         }
     }
 }

@@ -152,9 +152,6 @@ pub fn works_grabbers(instructions: &[Instruction]) -> bool {
     instructions.contains(&Instruction::GrabberClose) || instructions == [Instruction::GrabberOpen]
 }
 
-/// While a grab closes, a ball nearer than this is being grabbed, mm.
-pub const GRAB_REACH: f64 = 400.0;
-
 /// Why a robot decides before its delay ran out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Departure {
@@ -245,7 +242,7 @@ pub fn departed(
     r: &Replanning,
 ) -> Option<Departure> {
     let ball = s.ball.map(|b| b.at);
-    if assumed.grabbing && ball.is_none_or(|b| b.distance(s.me.at) < GRAB_REACH) {
+    if assumed.grabbing && ball.is_none_or(|b| b.distance(s.me.at) < r.replan_grab_reach) {
         return None;
     }
     let moved = match (assumed.ball, ball) {
@@ -306,6 +303,7 @@ mod tests {
             replan_turned: 0.1,
             replan_still: 0.25,
             replan_off_course: 100.0,
+            replan_grab_reach: 400.0,
         }
     }
 
@@ -548,6 +546,18 @@ mod tests {
         assert!(a.grabbing);
         let pulled_in = at(DVec2::ZERO, Some(DVec2::new(130.0, 60.0)));
         assert_eq!(departed(&a, &pulled_in, 0.0, 0.0, 0.0, &r), None);
+        // A ball 130 mm off where it was and 192 mm from the robot: the
+        // grab within the 400 mm reach, news within a 100 mm one.
+        let aside = at(DVec2::ZERO, Some(DVec2::new(150.0, 120.0)));
+        assert_eq!(departed(&a, &aside, 0.0, 0.0, 0.0, &r), None);
+        let short = Replanning {
+            replan_grab_reach: 100.0,
+            ..r
+        };
+        assert_eq!(
+            departed(&a, &aside, 0.0, 0.0, 0.0, &short),
+            Some(Departure::BallMoved)
+        );
         let missed = at(DVec2::ZERO, Some(DVec2::new(600.0, 0.0)));
         assert_eq!(
             departed(&a, &missed, 0.0, 0.0, 0.0, &r),
@@ -586,6 +596,7 @@ mod tests {
             replan_turned: 0.0,
             replan_still: 0.0,
             replan_off_course: 0.0,
+            replan_grab_reach: 400.0,
         };
         let a = assume(
             &at(DVec2::ZERO, None),

@@ -106,6 +106,8 @@ pub struct Situation {
     /// How much of another robot's open arm a shot must clear, mm
     /// (`shot_arm`).
     pub shot_arm: f64,
+    /// How far inside each post a shot aims at most, mm (`post_margin`).
+    pub post_margin: f64,
 }
 
 impl Default for Situation {
@@ -129,6 +131,7 @@ impl Default for Situation {
             extensions: false,
             field_half: DVec2::ZERO,
             shot_arm: super::outline::ARM,
+            post_margin: super::aim::POST_MARGIN,
         }
     }
 }
@@ -202,6 +205,7 @@ impl Situation {
             extensions: false,
             field_half: DVec2::ZERO,
             shot_arm: b.shot_arm,
+            post_margin: b.post_margin,
         }
     }
 
@@ -243,6 +247,7 @@ impl Situation {
             self.their_goal.mouth,
             &robots,
             self.shot_arm,
+            self.post_margin,
         )
     }
 
@@ -368,6 +373,7 @@ mod tests {
             wall_clear: 0.0,
             longest_move: 0.0,
             shot_arm: 140.0,
+            post_margin: 80.0,
         }
     }
 

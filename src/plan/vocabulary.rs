@@ -38,7 +38,7 @@ impl Kind {
 }
 
 /// The most arguments an action takes.
-pub const MAX_ARGS: usize = 10;
+pub const MAX_ARGS: usize = 16;
 
 /// One argument of an action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

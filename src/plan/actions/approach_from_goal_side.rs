@@ -2,10 +2,13 @@
 
 use glam::DVec2;
 
-use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, SlideIn, around_ball, go_to_pose, slide_in};
+use super::motion::{
+    FULL_SPEED_ARG, ON_LINE_ARG, SMALLEST_MOVE, SMALLEST_TURN, SlideIn, around_ball, go_to_pose,
+    slide_in,
+};
 use super::move_to_catch_point::{
-    SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, STAGING_ARG, TURN_CLEAR_ARG, TURN_ROOM_ARG, TurnRoom,
-    clear_step, sideways,
+    LEAST_STEP_ARG, SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, STAGING_ARG, TURN_CLEAR_ARG, TURN_ROOM_ARG,
+    TurnRoom, clear_step, sideways,
 };
 use super::{
     Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, turn_of,
@@ -32,6 +35,10 @@ const TURN_ROOM: usize = 4;
 const TURN_CLEAR: usize = 5;
 const STAGING: usize = 6;
 const BALL_CLEARANCE: usize = 7;
+const ROUND_MARGIN: usize = 8;
+const LEAST_STEP: usize = 9;
+const ON_LINE: usize = 10;
+const FULL_SPEED: usize = 11;
 
 impl Action for ApproachFromGoalSide {
     const DEF: ActionDef = ActionDef {
@@ -52,8 +59,16 @@ impl Action for ApproachFromGoalSide {
             ArgDef::new(
                 "ball_clearance",
                 Kind::Length,
-                "How near the ball's centre the robot's path may pass (half a robot across its corner, the ball's radius and a margin); nearer, it goes first to a waypoint beside the ball, this and 100 mm out.",
+                "How near the ball's centre the robot's path may pass (half a robot across its corner, the ball's radius and a margin); nearer, it goes first to a waypoint beside the ball, this and `round_margin` out.",
             ),
+            ArgDef::new(
+                "round_margin",
+                Kind::Length,
+                "How much further out than `ball_clearance` the waypoint beside the ball stands.",
+            ),
+            LEAST_STEP_ARG,
+            ON_LINE_ARG,
+            FULL_SPEED_ARG,
         ],
     };
 
@@ -75,7 +90,13 @@ impl Action for ApproachFromGoalSide {
             -1.0
         };
         let staging = point - right * args[STAGING] * side;
-        let (target, order) = match around_ball(s.me.at, staging, ball, args[BALL_CLEARANCE]) {
+        let (target, order) = match around_ball(
+            s.me.at,
+            staging,
+            ball,
+            args[BALL_CLEARANCE],
+            args[ROUND_MARGIN],
+        ) {
             Some(waypoint) => {
                 let waypoint = DVec2::new(waypoint.x.max(line), waypoint.y);
                 (waypoint, go_to_pose(s, waypoint, face, timing))
@@ -85,6 +106,8 @@ impl Action for ApproachFromGoalSide {
                     slow: args[SLOW_DISTANCE],
                     speed: args[SLOW_SPEED],
                     staging: args[STAGING],
+                    on_line: args[ON_LINE],
+                    full_speed: args[FULL_SPEED],
                 };
                 (point, slide_in(s, point, face, &how, timing))
             }
@@ -93,6 +116,7 @@ impl Action for ApproachFromGoalSide {
         let room = TurnRoom {
             ball: args[TURN_CLEAR],
             wall: args[TURN_ROOM],
+            least: args[LEAST_STEP],
         };
         if d.length() < room.ball && starts_with_turn(&order) {
             let h = s.me.heading;
@@ -125,7 +149,9 @@ mod tests {
     use super::*;
     use crate::plan::compile::Args;
 
-    const ARGS: Args = Args::of(&[150.0, 100.0, 85.0, 130.0, 175.0, 310.0, 220.0, 200.0]);
+    const ARGS: Args = Args::of(&[
+        150.0, 100.0, 85.0, 130.0, 175.0, 310.0, 220.0, 200.0, 100.0, 40.0, 30.0, 340.0,
+    ]);
 
     #[test]
     fn the_point_is_between_the_ball_and_our_goal_facing_out() {

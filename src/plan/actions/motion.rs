@@ -15,6 +15,7 @@ use glam::DVec2;
 use super::{Instruction, Order, Situation, Timing, spin, strait};
 use crate::plan::geometry::{right_of, unit};
 use crate::plan::replan::distance_to_segment;
+use crate::plan::vocabulary::{ArgDef, Kind};
 use crate::protocol::abi::AbiPose;
 use crate::world::geometry::wrap_angle;
 
@@ -99,7 +100,27 @@ pub struct SlideIn {
     /// How far aside of a point off the robot's sideways line it stops
     /// first, mm: far enough that its turn there clears the ball.
     pub staging: f64,
+    /// A point within this of the robot's sideways line (after its turn)
+    /// is slid onto straight, mm; further off, by the staging pose.
+    pub on_line: f64,
+    /// The robot's sideways speed at full power, mm/s: the slow part's
+    /// delay is its length at `speed / 255` of this.
+    pub full_speed: f64,
 }
+
+/// The slide's tolerance of a point off its line (`on_line`).
+pub const ON_LINE_ARG: ArgDef = ArgDef::new(
+    "on_line",
+    Kind::Length,
+    "A catch-point this near the robot's sideways line, once it has turned, is slid onto straight; further off, the robot goes first to the staging pose beside it.",
+);
+
+/// The robot's speed the slow part's delay is reckoned at (`full_speed`).
+pub const FULL_SPEED_ARG: ArgDef = ArgDef::new(
+    "full_speed",
+    Kind::Speed,
+    "The robot's sideways speed at full power: the slow last part's delay is its length at `slow_speed / 255` of this (replanning ends it on arrival).",
+);
 
 /// Onto `point` facing `face` (the ball ahead), the last `how.slow` mm
 /// sideways at SPD_SET `how.speed` when the robot runs the extensions;
@@ -115,6 +136,8 @@ pub fn slide_in(s: &Situation, point: DVec2, face: f64, how: &SlideIn, timing: &
         slow,
         speed,
         staging,
+        on_line,
+        full_speed,
     } = *how;
     let right = right_of(face);
     let lateral = (point - s.me.at).dot(right);
@@ -127,7 +150,7 @@ pub fn slide_in(s: &Situation, point: DVec2, face: f64, how: &SlideIn, timing: &
             0.0
         }
     };
-    let (mut order, slow) = if off_line < 30.0 {
+    let (mut order, slow) = if off_line < on_line {
         // The point is on the line: turn here, slide along the right axis.
         let slow = slow_part(lateral);
         let rest = lateral - slow;
@@ -157,8 +180,8 @@ pub fn slide_in(s: &Situation, point: DVec2, face: f64, how: &SlideIn, timing: &
         let speed = speed.round().clamp(1.0, 255.0) as u8;
         order.instructions.push(Instruction::SpdSet(speed));
         order.instructions.push(strait(slow));
-        // The slow stretch at `speed / 255` of about 340 mm/s.
-        order.delay += slow.abs() / (340.0 * f64::from(speed) / 255.0);
+        // The slow stretch at `speed / 255` of the full speed.
+        order.delay += slow.abs() / (full_speed.max(1.0) * f64::from(speed) / 255.0);
     }
     opening_first(s, order, timing)
 }
@@ -175,9 +198,15 @@ pub fn opening_first(s: &Situation, mut order: Order, timing: &Timing) -> Order 
 
 /// Where to go first on the way from `from` to `to` so the robot's path
 /// stays `clearance` mm from `ball`'s centre: beside the ball on `from`'s
-/// side, across the line from `from` to `to`, `clearance` and a 100 mm
-/// margin out; `None` when the straight path is clear.
-pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2, clearance: f64) -> Option<DVec2> {
+/// side, across the line from `from` to `to`, `clearance` and `margin` mm
+/// out; `None` when the straight path is clear.
+pub fn around_ball(
+    from: DVec2,
+    to: DVec2,
+    ball: DVec2,
+    clearance: f64,
+    margin: f64,
+) -> Option<DVec2> {
     if distance_to_segment(ball, from, to) >= clearance {
         return None;
     }
@@ -188,7 +217,7 @@ pub fn around_ball(from: DVec2, to: DVec2, ball: DVec2, clearance: f64) -> Optio
     } else {
         -1.0
     };
-    Some(ball + across * side * (clearance + 100.0))
+    Some(ball + across * side * (clearance + margin))
 }
 
 #[cfg(test)]
@@ -200,6 +229,8 @@ mod tests {
         slow: 100.0,
         speed: 85.0,
         staging: 220.0,
+        on_line: 30.0,
+        full_speed: 340.0,
     };
 
     #[test]
@@ -261,18 +292,75 @@ mod tests {
     }
 
     #[test]
+    fn on_line_and_full_speed_are_the_slides_tolerance_and_its_slow_delay() {
+        let mut s = situation(DVec2::ZERO, 0.0, None);
+        s.extensions = true;
+        // 40 mm ahead of the sideways line: off it at 30 mm (a staging MV
+        // first), on it at 50 mm (the slide alone).
+        let point = DVec2::new(40.0, -300.0);
+        let off = slide_in(&s, point, 0.0, &HOW, &timing());
+        assert!(matches!(off.instructions[0], Instruction::Mv { .. }));
+        let wide = SlideIn {
+            on_line: 50.0,
+            ..HOW
+        };
+        let on = slide_in(&s, point, 0.0, &wide, &timing());
+        assert_eq!(
+            on.instructions,
+            [
+                Instruction::Strait(200),
+                Instruction::SpdSet(85),
+                Instruction::Strait(100)
+            ]
+        );
+        // The slow 100 mm at 85/255 of full speed: 0.3 s more at 1000 mm/s
+        // than at 500 (0.3 s against 0.6 s).
+        let fast = slide_in(
+            &s,
+            point,
+            0.0,
+            &SlideIn {
+                full_speed: 1000.0,
+                ..wide
+            },
+            &timing(),
+        );
+        let slow = slide_in(
+            &s,
+            point,
+            0.0,
+            &SlideIn {
+                full_speed: 500.0,
+                ..wide
+            },
+            &timing(),
+        );
+        assert!(
+            (slow.delay - fast.delay - 0.3).abs() < 1e-9,
+            "{} {}",
+            slow.delay,
+            fast.delay
+        );
+    }
+
+    #[test]
     fn a_path_through_the_ball_goes_round_it_on_the_robots_side() {
         let ball = DVec2::new(0.0, 0.0);
         let from = DVec2::new(-500.0, 50.0);
         let to = DVec2::new(500.0, 0.0);
-        let w = around_ball(from, to, ball, 200.0).expect("a waypoint");
+        let w = around_ball(from, to, ball, 200.0, 100.0).expect("a waypoint");
         assert!(w.y > 250.0, "{w}");
+        // The margin is how far past the clearance the waypoint stands.
+        let near = around_ball(from, to, ball, 200.0, 0.0).expect("a waypoint");
+        assert!((w.distance(ball) - 300.0).abs() < 1e-9, "{w}");
+        assert!((near.distance(ball) - 200.0).abs() < 1e-9, "{near}");
         assert!(
             around_ball(
                 DVec2::new(-500.0, 400.0),
                 DVec2::new(500.0, 400.0),
                 ball,
-                200.0
+                200.0,
+                100.0
             )
             .is_none()
         );

@@ -1,6 +1,8 @@
 //! `MoveToCatchPoint`: slide the ball into the catch zone straight and slowly, or turn for it first; grabbers opened first if closed.
 
-use super::motion::{SMALLEST_MOVE, SMALLEST_TURN, SlideIn, opening_first, slide_in};
+use super::motion::{
+    FULL_SPEED_ARG, ON_LINE_ARG, SMALLEST_MOVE, SMALLEST_TURN, SlideIn, opening_first, slide_in,
+};
 use super::{Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing};
 use crate::plan::geometry::{best_catch, catch_points, keep_inside, step_away};
 
@@ -30,6 +32,10 @@ const CLEAR_AHEAD: usize = 5;
 const TURN_ROOM: usize = 6;
 const TURN_CLEAR: usize = 7;
 const STAGING: usize = 8;
+const LEAST_STEP: usize = 9;
+const WALL_STEP: usize = 10;
+const ON_LINE: usize = 11;
+const FULL_SPEED: usize = 12;
 
 /// How far from a wall a robot's centre must be to turn (`turn_room`).
 pub const TURN_ROOM_ARG: ArgDef = ArgDef::new(
@@ -52,6 +58,13 @@ pub const STAGING_ARG: ArgDef = ArgDef::new(
     "How far aside of a catch-point that is not on the robot's sideways line it goes first (one MV with the extensions), so that its turn there clears the ball; it slides in from there.",
 );
 
+/// The shortest step away from the ball before a turn (`least_step`).
+pub const LEAST_STEP_ARG: ArgDef = ArgDef::new(
+    "least_step",
+    Kind::Length,
+    "The shortest sideways step the robot takes away from the ball before a turn within `turn_clear` of it (a shorter one is not worth a packet).",
+);
+
 /// A sideways slide of `lateral` mm, shortened so the robot stops `room`
 /// mm from the walls: at the farthest clear point on the way when it
 /// starts clear, else not at all if it would end nearer a wall.
@@ -63,13 +76,14 @@ fn keep_off_walls(s: &Situation, lateral: f64, room: f64) -> f64 {
     keep_inside(s.me.at, right, lateral, s.field_half, room)
 }
 
-/// A sideways step that takes the robot `room` and a 60 mm margin from
-/// the wall it is nearest, if its sideways axis points off that wall
+/// A sideways step that takes the robot `room` and a further `margin` mm
+/// from the wall it is nearest, if its sideways axis points off that wall
 /// enough for one.
-fn step_off_wall(s: &Situation, room: f64) -> Option<f64> {
+fn step_off_wall(s: &Situation, room: f64, margin: f64) -> Option<f64> {
     let along = right_of(s.me.heading).dot(s.off_wall(s.me.at));
-    (along.abs() > 0.3)
-        .then(|| along.signum() * ((room - s.wall_distance(s.me.at)).max(0.0) + 60.0) / along.abs())
+    (along.abs() > 0.3).then(|| {
+        along.signum() * ((room - s.wall_distance(s.me.at)).max(0.0) + margin) / along.abs()
+    })
 }
 
 /// A sideways move of `mm`, watched by replanning as the target;
@@ -87,6 +101,8 @@ pub struct TurnRoom {
     pub ball: f64,
     /// From the walls, the robot's centre.
     pub wall: f64,
+    /// The shortest step away from the ball (`least_step`).
+    pub least: f64,
 }
 
 /// The sideways step, mm to the right, away from a ball `ahead` mm in
@@ -96,13 +112,10 @@ pub struct TurnRoom {
 pub fn clear_step(s: &Situation, ahead: f64, lateral: f64, room: TurnRoom) -> f64 {
     keep_off_walls(
         s,
-        step_away(ahead, lateral, room.ball, SMALLEST_STEP),
+        step_away(ahead, lateral, room.ball, room.least),
         room.wall,
     )
 }
-
-/// The shortest step [`clear_step`] takes, mm.
-const SMALLEST_STEP: f64 = 40.0;
 
 /// The slow stretch's length.
 pub const SLOW_DISTANCE_ARG: ArgDef = ArgDef::new(
@@ -144,6 +157,14 @@ impl Action for MoveToCatchPoint {
             TURN_ROOM_ARG,
             TURN_CLEAR_ARG,
             STAGING_ARG,
+            LEAST_STEP_ARG,
+            ArgDef::new(
+                "wall_step",
+                Kind::Length,
+                "A step off a wall, before a turn or when the walls cut a slide to nothing, takes the robot this much further than `turn_room` from it. A robot within `turn_room` and this of a wall whose slide the walls cut to nothing steps off it.",
+            ),
+            ON_LINE_ARG,
+            FULL_SPEED_ARG,
         ],
     };
 
@@ -157,8 +178,8 @@ impl Action for MoveToCatchPoint {
             _ => true,
         });
         if !moves
-            && s.wall_distance(s.me.at) < args[TURN_ROOM] + 40.0
-            && let Some(mm) = step_off_wall(s, args[TURN_ROOM])
+            && s.wall_distance(s.me.at) < args[TURN_ROOM] + args[WALL_STEP]
+            && let Some(mm) = step_off_wall(s, args[TURN_ROOM], args[WALL_STEP])
         {
             return sideways(s, mm, timing, memory);
         }
@@ -177,16 +198,20 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
     let room = TurnRoom {
         ball: args[TURN_CLEAR],
         wall,
+        least: args[LEAST_STEP],
     };
     let how = SlideIn {
         slow: args[SLOW_DISTANCE],
         speed: args[SLOW_SPEED],
         staging: args[STAGING],
+        on_line: args[ON_LINE],
+        full_speed: args[FULL_SPEED],
     };
+    let off_wall = || step_off_wall(s, wall, args[WALL_STEP]);
     let slide = keep_off_walls(s, lateral, wall);
     if in_band && slide.abs() < SMALLEST_MOVE && lateral.abs() >= SMALLEST_MOVE {
         // The slide runs into a wall: off it first, then judge again.
-        if let Some(mm) = step_off_wall(s, wall) {
+        if let Some(mm) = off_wall() {
             return sideways(s, mm, timing, memory);
         }
     }
@@ -219,7 +244,7 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
     // A robot against a wall cannot turn: its corners catch. Step off.
     if s.wall_distance(s.me.at) < wall
         && turn.abs() > 2.0 * SMALLEST_TURN
-        && let Some(mm) = step_off_wall(s, wall)
+        && let Some(mm) = off_wall()
     {
         return sideways(s, mm, timing, memory);
     }
@@ -264,7 +289,9 @@ mod tests {
     use crate::plan::compile::Args;
     use crate::protocol::Instruction;
 
-    const ARGS: Args = Args::of(&[200.0, 100.0, 85.0, 35.0, 250.0, 160.0, 175.0, 310.0, 220.0]);
+    const ARGS: Args = Args::of(&[
+        200.0, 100.0, 85.0, 35.0, 250.0, 160.0, 175.0, 310.0, 220.0, 40.0, 60.0, 30.0, 340.0,
+    ]);
 
     #[test]
     fn with_the_ball_in_the_band_it_slides_the_last_part_slowly() {
