@@ -337,6 +337,32 @@ mod tests {
     }
 
     #[test]
+    fn the_step_away_and_the_step_off_a_wall_are_least_step_and_wall_step() {
+        let with = |k: usize, v: f64| {
+            let mut a = ARGS;
+            a.0[k] = v;
+            a
+        };
+        let step = |s: &Situation, args: &Args| {
+            MoveToCatchPoint::act(s, args, &timing(), &mut memory()).instructions
+        };
+        // The ball 300 mm to the left and a turn to make: 10 mm more takes
+        // the robot out of the 310 mm sweep, but a step is 40 mm at least.
+        let s = situation(DVec2::ZERO, 0.0, Some(DVec2::new(0.0, 300.0)));
+        assert_eq!(step(&s, &ARGS), [Instruction::Strait(40)]);
+        assert_eq!(step(&s, &with(LEAST_STEP, 80.0)), [Instruction::Strait(80)]);
+        // 100 mm from the top wall, facing along it, the ball below: off
+        // the wall to 175 mm and 60 mm more before the turn (135 mm).
+        let mut s = situation(DVec2::new(0.0, 965.0), 0.0, Some(DVec2::new(0.0, 300.0)));
+        s.field_half = DVec2::new(1455.0, 1065.0);
+        assert_eq!(step(&s, &ARGS), [Instruction::Strait(135)]);
+        assert_eq!(
+            step(&s, &with(WALL_STEP, 120.0)),
+            [Instruction::Strait(195)]
+        );
+    }
+
+    #[test]
     fn a_ball_at_a_wall_is_caught_from_the_pitchs_side() {
         // The ball 100 mm from the top wall, the robot below it: both
         // tangent catch-points lie within 175 mm of the wall.
