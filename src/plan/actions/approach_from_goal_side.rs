@@ -8,12 +8,11 @@ use super::motion::{
 };
 use super::move_to_catch_point::{
     LEAST_STEP_ARG, SLOW_DISTANCE_ARG, SLOW_SPEED_ARG, STAGING_ARG, TURN_CLEAR_ARG, TURN_ROOM_ARG,
-    TurnRoom, clear_step, sideways,
+    TurnRoom, sideways, step_before_turn,
 };
 use super::{
     Action, Args, CATCH_DISTANCE_ARG, Instruction, Memory, Order, Situation, Timing, turn_of,
 };
-use crate::plan::geometry::{right_of, unit};
 use crate::plan::vocabulary::{ActionDef, ArgDef, Kind};
 use crab_firmware::command::mv_parts;
 
@@ -112,19 +111,17 @@ impl Action for ApproachFromGoalSide {
                 (point, slide_in(s, point, face, &how, timing))
             }
         };
-        let d = ball - s.me.at;
         let room = TurnRoom {
             ball: args[TURN_CLEAR],
             wall: args[TURN_ROOM],
             least: args[LEAST_STEP],
         };
-        if d.length() < room.ball && starts_with_turn(&order) {
-            let h = s.me.heading;
-            let mm = clear_step(s, d.dot(unit(h)), d.dot(right_of(h)), room);
-            // A wall in the way leaves only the turn.
-            if mm.abs() >= SMALLEST_MOVE {
-                return sideways(s, mm, timing, memory);
-            }
+        // A wall in the way of the step leaves only the turn.
+        if starts_with_turn(&order)
+            && let Some(mm) = step_before_turn(s, room)
+            && mm.abs() >= SMALLEST_MOVE
+        {
+            return sideways(s, mm, timing, memory);
         }
         memory.target = Some(target);
         order

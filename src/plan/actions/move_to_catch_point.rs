@@ -58,6 +58,15 @@ pub const STAGING_ARG: ArgDef = ArgDef::new(
     "How far aside of a catch-point that is not on the robot's sideways line it goes first (one MV with the extensions), so that its turn there clears the ball; it slides in from there.",
 );
 
+/// The rule before a turn: within `room.ball` of the ball (the open arms'
+/// sweep), the robot steps sideways away from it first ([`clear_step`]),
+/// mm; `None` when it is clear to turn.
+pub fn step_before_turn(s: &Situation, room: TurnRoom) -> Option<f64> {
+    let d = s.ball_or_their_goal() - s.me.at;
+    let h = s.me.heading;
+    (d.length() < room.ball).then(|| clear_step(s, d.dot(unit(h)), d.dot(right_of(h)), room))
+}
+
 /// The shortest step away from the ball before a turn (`least_step`).
 pub const LEAST_STEP_ARG: ArgDef = ArgDef::new(
     "least_step",
@@ -269,8 +278,8 @@ fn approach(s: &Situation, args: &Args, timing: &Timing, memory: &mut Memory) ->
         return sideways(s, mm, timing, memory);
     }
     // A turn this near the ball would swing the open arms into it.
-    if d.length() < room.ball {
-        return sideways(s, clear_step(s, ahead, lateral, room), timing, memory);
+    if let Some(mm) = step_before_turn(s, room) {
+        return sideways(s, mm, timing, memory);
     }
     // Turn to face the ball from the tangent catch-point and slide there
     // in the same packet: replanning watches the slide, and a turn a few
