@@ -37,8 +37,8 @@ use glam::DVec2;
 
 use super::actions::{amend, spin, turn_of};
 use super::decision::{Decided, DecisionClock};
-use super::geometry::{ray_enters_our_goal, right_of, step_away, unit};
-use super::outline::{self, ARM, BALL_RADIUS, HALF};
+use super::geometry::{ray_enters_our_goal, right_of, step_away};
+use super::outline::{self, BALL_RADIUS, HALF};
 use super::reload::ActivePlan;
 use super::situation::{GoalFacts, Situation};
 use crate::protocol::Instruction;
@@ -56,20 +56,17 @@ fn touches(b: DVec2, open: bool) -> bool {
 /// Whether turning by `turn` (counter-clockwise radians) from `heading`
 /// at `at` swings the outline into the ball, checked every 2 degrees.
 pub fn turn_sweeps(at: DVec2, heading: f64, ball: DVec2, turn: f64, open: bool) -> bool {
-    let d = ball - at;
     let steps = (turn.abs().to_degrees() / 2.0).ceil().max(1.0) as usize;
     (0..=steps).any(|k| {
         let h = heading + turn * k as f64 / steps as f64;
-        // In the robot's frame: x ahead, y to its left.
-        touches(DVec2::new(d.dot(unit(h)), -d.dot(right_of(h))), open)
+        touches(outline::in_frame(ball, at, h), open)
     })
 }
 
 /// How far the radius from the robot's centre reaches when it turns: the
 /// farthest point of its outline, and the ball's reach, mm.
 fn turn_reach(open: bool) -> f64 {
-    let angle = outline::arm_angle(open);
-    let tip = DVec2::new(HALF + angle.cos() * ARM, HALF + angle.sin() * ARM);
+    let [(_, tip), _] = outline::arms(open);
     tip.length().max(HALF * std::f64::consts::SQRT_2) + BALL_REACH
 }
 
@@ -94,9 +91,8 @@ fn into_our_goal(ball: DVec2, push: DVec2, goal: &GoalFacts) -> bool {
 /// moving away from the ball; `None` when that move would meet the ball on
 /// the way (a ball between the arms) or is longer than the reach itself.
 fn step_clear(at: DVec2, heading: f64, ball: DVec2, open: bool) -> Option<f64> {
-    let d = ball - at;
     // In the robot's frame: x ahead, y to its left.
-    let (ahead, left) = (d.dot(unit(heading)), -d.dot(right_of(heading)));
+    let DVec2 { x: ahead, y: left } = outline::in_frame(ball, at, heading);
     let reach = turn_reach(open);
     let step = step_away(ahead, -left, reach + 10.0, 0.0);
     let meets = (0..=20).any(|k| {
