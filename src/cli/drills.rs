@@ -85,8 +85,10 @@ impl DrillReport {
             DrillReport::Grab(r) => {
                 let (median, mean) = self.grab_times().unwrap_or_default();
                 format!(
-                    "grab drill: {} of {} balls grabbed ({pct:.0}%) within {GRAB_TIMEOUT} s, in {median:.1} s median ({mean:.1} s mean)",
-                    r.grabbed, r.trials
+                    "grab drill: {} of {} balls grabbed ({pct:.0}%) within {GRAB_TIMEOUT} s, in {median:.1} s median ({mean:.1} s mean); balls placed {:.0} mm away (median)",
+                    r.grabbed,
+                    r.trials,
+                    crate::sim::summary::median(&r.distances)
                 )
             }
         }
@@ -245,6 +247,7 @@ mod tests {
             trials: 4,
             grabbed,
             times: times.to_vec(),
+            distances: vec![800.0, 1000.0, 1200.0, 1400.0],
         })
     }
 
@@ -265,6 +268,14 @@ mod tests {
         assert!(table.contains("4/4 (100%)"), "{table}");
         assert!(table.contains("4.50 s"), "{table}");
         assert!(table.lines().nth(1).unwrap().starts_with("fast"), "{table}");
+    }
+
+    #[test]
+    fn a_grab_line_gives_the_balls_median_distance() {
+        assert_eq!(
+            grab(3, &[4.0, 5.0, 9.0]).line(),
+            "grab drill: 3 of 4 balls grabbed (75%) within 30 s, in 5.0 s median (6.0 s mean); balls placed 1100 mm away (median)"
+        );
     }
 
     #[test]

@@ -28,6 +28,8 @@ pub struct GrabReport {
     pub grabbed: u32,
     /// Seconds from placing to holding, of each grab.
     pub times: Vec<f64>,
+    /// Millimetres from the defender's centre to each ball as it was placed.
+    pub distances: Vec<f64>,
 }
 
 /// Seconds a grab may take.
@@ -204,6 +206,7 @@ pub fn grab(config: MatchConfig, trials: u32) -> Result<GrabReport, VisionError>
         };
         m.place_ball(at, DVec2::ZERO);
         report.trials += 1;
+        report.distances.push((at - me).length());
         let start = m.now();
         while m.now() - start < GRAB_TIMEOUT {
             m.tick();
