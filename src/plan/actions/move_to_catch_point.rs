@@ -58,15 +58,6 @@ pub const STAGING_ARG: ArgDef = ArgDef::new(
     "How far aside of a catch-point that is not on the robot's sideways line it goes first (one MV with the extensions), so that its turn there clears the ball; it slides in from there.",
 );
 
-/// The rule before a turn: within `room.ball` of the ball (the open arms'
-/// sweep), the robot steps sideways away from it first ([`clear_step`]),
-/// mm; `None` when it is clear to turn.
-pub fn step_before_turn(s: &Situation, room: TurnRoom) -> Option<f64> {
-    let d = s.ball_or_their_goal() - s.me.at;
-    let h = s.me.heading;
-    (d.length() < room.ball).then(|| clear_step(s, d.dot(unit(h)), d.dot(right_of(h)), room))
-}
-
 /// The shortest step away from the ball before a turn (`least_step`).
 pub const LEAST_STEP_ARG: ArgDef = ArgDef::new(
     "least_step",
@@ -124,6 +115,15 @@ pub fn clear_step(s: &Situation, ahead: f64, lateral: f64, room: TurnRoom) -> f6
         step_away(ahead, lateral, room.ball, room.least),
         room.wall,
     )
+}
+
+/// The rule before a turn: within `room.ball` of the ball (the open arms'
+/// sweep), the robot steps sideways away from it first ([`clear_step`]),
+/// mm; `None` when it is clear to turn.
+pub fn step_before_turn(s: &Situation, room: TurnRoom) -> Option<f64> {
+    let d = s.ball_or_their_goal() - s.me.at;
+    let h = s.me.heading;
+    (d.length() < room.ball).then(|| clear_step(s, d.dot(unit(h)), d.dot(right_of(h)), room))
 }
 
 /// The slow stretch's length.
