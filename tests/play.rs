@@ -72,11 +72,10 @@ fn own_goals(path: &str) -> (Vec<u64>, u32) {
 
 #[test]
 fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_than_in_2016() {
-    // The issue's target is none of 50; game.ron turns in 3 (docs/play.md
-    // reports it as missed): 2 while only the chassis counted as a touch,
-    // 3 with the arms' touches counted too, on the same balls. What holds,
-    // and must keep holding: fewer own goals than the 2016 defender on
-    // the same 50 balls, meeting as many.
+    // The issue's target: none of 50. game.ron turns in none (it turned
+    // in 3 before the heading filters learnt the camera's scatter, and
+    // before the later passes of issue 15), meeting every ball; the 2016
+    // defender turns in 7 of the 45 it meets.
     let (game, game_met) = own_goals("plans/game.ron");
     let (seed, seed_met) = own_goals("plans/seed.ron");
     eprintln!("own goals: game {game:?} ({game_met} met), seed {seed:?} ({seed_met} met)");
@@ -88,7 +87,7 @@ fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_tha
         game.len() < seed.len(),
         "own goals: game {game:?} ({game_met} met), seed {seed:?} ({seed_met} met)"
     );
-    assert!(game.len() <= 3, "own goals in seeds {game:?}");
+    assert!(game.is_empty(), "own goals in seeds {game:?}");
 }
 
 /// Seconds to grab a ball 450 mm away from the defender of `path`, at ten
@@ -122,9 +121,11 @@ fn grab_times(path: &str) -> Vec<f64> {
 
 #[test]
 fn grabs_from_ten_positions_and_headings_are_faster_than_in_2016() {
-    // The issue's target is each within 4 s; game.ron takes longer on 5 of
-    // the 10 (4.3 to 6.7 s; docs/play.md reports it as missed). What holds:
-    // every ball is grabbed, and in less time in all than the 2016 approach.
+    // The issue's target is each within 4 s; game.ron takes longer on 3 of
+    // the 10 (5.6, 8.3 and 14.7 s: two balls placed where the turning
+    // robot's open arm knocks them away, then chased; docs/play.md reports
+    // it as missed). What holds: every ball is grabbed, and in less time
+    // in all than the 2016 approach.
     let game = grab_times("plans/game.ron");
     let seed = grab_times("plans/seed.ron");
     assert!(game.iter().all(|&t| t < 20.0), "not grabbed: {game:?}");

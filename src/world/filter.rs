@@ -4,7 +4,8 @@
 //! detection implying an impossible speed is held as a candidate and only
 //! accepted once it persists), then update a constant-velocity Kalman filter
 //! for position (and one for heading, with wrap-around, beside a second one
-//! for a robot that is not turning: [`StillHeading`]). Between detections
+//! for a robot that is not turning: [`StillHeading`], both told the
+//! camera's own heading scatter: [`Scatter`]). Between detections
 //! the state is predicted; it is marked stale, then lost, when detections
 //! stop. Times are seconds on the bevy `Time` clock.
 
@@ -137,6 +138,42 @@ pub struct StillHeading {
     pub turning: f64,
     /// The filters disagree beyond this (radians).
     pub agree: f64,
+    /// Measure the camera's heading scatter while the robot is not
+    /// turning, and tell both filters that instead of `heading.measurement`;
+    /// none: the figure in the file throughout.
+    #[serde(default)]
+    pub scatter: Option<Scatter>,
+}
+
+/// The heading's measurement noise learnt from the camera: the mean square
+/// of the still filter's innovations (a robot that is not turning has the
+/// same heading frame to frame, so what differs is the camera's scatter),
+/// averaged over `window` seconds, times `times`, and never below the
+/// file's `heading.measurement`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scatter {
+    /// The measurement figure is this many times the innovations' root mean square.
+    pub times: f64,
+    /// Seconds the mean square is averaged over (exponentially).
+    pub window: f64,
+}
+
+/// The innovations' mean square after one more `innovation` at `t`,
+/// starting from the file's measurement figure.
+fn learn_scatter(
+    was: Option<(f64, f64)>,
+    t: f64,
+    innovation: f64,
+    scatter: Scatter,
+    params: &TrackParams,
+) -> (f64, f64) {
+    let (ms, since) = was.unwrap_or_else(|| {
+        let r = params.heading.measurement / scatter.times;
+        (r * r, t)
+    });
+    let weight = 1.0 - (-(t - since).max(0.0) / scatter.window).exp();
+    (ms + weight * (innovation * innovation - ms), t)
 }
 
 /// How current a track is.
@@ -184,6 +221,9 @@ pub struct Track {
     t: f64,
     last_seen: Option<f64>,
     candidate: Option<Candidate>,
+    /// The still filter's innovations' mean square (rad^2) and when it
+    /// was last fed ([`Scatter`]); kept across resets, as it is the camera's.
+    scatter: Option<(f64, f64)>,
 }
 
 impl Track {
@@ -238,18 +278,36 @@ impl Track {
             }
         }
         if let Some(h) = heading {
+            let noise = self.heading_noise(params);
             match self.heading.as_mut() {
-                Some(f) => f.correct_angle(h, params.heading),
-                None => self.heading = Some(Cv1::new(h, params.heading)),
+                Some(f) => f.correct_angle(h, noise),
+                None => self.heading = Some(Cv1::new(h, noise)),
             }
-            self.still_heading(h, params);
+            self.still_heading(t, h, params, noise);
         }
         self.last_seen = Some(t);
         Observed::Accepted
     }
 
-    /// The still filter after a heading `h` (the quick one already has it).
-    fn still_heading(&mut self, h: f64, params: &TrackParams) {
+    /// The heading's measurement noise: the file's, or the one learnt
+    /// from the camera ([`Scatter`]).
+    fn heading_noise(&self, params: &TrackParams) -> Noise {
+        let times = params
+            .still_heading
+            .and_then(|s| s.scatter)
+            .map(|s| s.times);
+        match (times, self.scatter) {
+            (Some(times), Some((ms, _))) => Noise {
+                measurement: (times * ms.sqrt()).max(params.heading.measurement),
+                ..params.heading
+            },
+            _ => params.heading,
+        }
+    }
+
+    /// The still filter after a heading `h` seen at `t` (the quick one
+    /// already has it).
+    fn still_heading(&mut self, t: f64, h: f64, params: &TrackParams, noise: Noise) {
         let (Some(still), Some(quick)) = (params.still_heading, self.heading) else {
             self.still = None;
             return;
@@ -257,11 +315,15 @@ impl Track {
         let turning = quick.v.abs() > still.turning;
         match self.still.as_mut() {
             Some(f) if !turning && wrap_angle(f.x - quick.x).abs() <= still.agree => {
-                f.correct_angle(h, params.heading);
+                let innovation = wrap_angle(h - f.x);
+                f.correct_angle(h, noise);
                 // No turn expected: its rate stays nil.
                 f.v = 0.0;
+                if let Some(s) = still.scatter {
+                    self.scatter = Some(learn_scatter(self.scatter, t, innovation, s, params));
+                }
             }
-            _ => self.still = (!turning).then(|| Cv1::new(quick.x, params.heading)),
+            _ => self.still = (!turning).then(|| Cv1::new(quick.x, noise)),
         }
     }
 
@@ -270,7 +332,8 @@ impl Track {
             Cv1::new(at.x, params.position),
             Cv1::new(at.y, params.position),
         ]);
-        self.heading = heading.map(|h| Cv1::new(wrap_angle(h), params.heading));
+        let noise = self.heading_noise(params);
+        self.heading = heading.map(|h| Cv1::new(wrap_angle(h), noise));
         self.still = None;
         self.t = t;
         self.last_seen = Some(t);
@@ -459,6 +522,7 @@ mod tests {
                 process: 0.1,
                 turning: 1.0,
                 agree: 0.1,
+                scatter: None,
             }),
             ..params()
         }
@@ -496,5 +560,46 @@ mod tests {
             "{:?}",
             &steady[60..]
         );
+    }
+
+    fn learning(times: f64) -> TrackParams {
+        let mut p = still();
+        if let Some(s) = p.still_heading.as_mut() {
+            s.scatter = Some(Scatter { times, window: 5.0 });
+        }
+        p
+    }
+
+    /// The heading's measurement figure after `frames` headings of a robot
+    /// that does not turn, each with up to `noise` rad of seeded noise.
+    fn learnt(p: &TrackParams, frames: u32, noise: f64) -> f64 {
+        let mut rng = fastrand::Rng::with_seed(3);
+        let mut track = Track::default();
+        for i in 0..frames {
+            let seen = 0.7 + (rng.f64() * 2.0 - 1.0) * noise;
+            track.observe(f64::from(i) * 0.04, DVec2::ZERO, Some(seen), p);
+        }
+        track.heading_noise(p).measurement
+    }
+
+    #[test]
+    fn the_camera_s_heading_scatter_is_learnt_while_the_robot_does_not_turn() {
+        // Uniform noise of +-0.2 rad has a standard deviation of 0.115 rad;
+        // 20 s of it, averaged over 5 s, give about twice that with `times` 2.
+        let m = learnt(&learning(2.0), 500, 0.2);
+        assert!((m - 0.23).abs() < 0.04, "{m}");
+        // A quieter camera than the file's figure leaves the figure.
+        assert_eq!(learnt(&learning(2.0), 500, 0.01), 0.05);
+        // Without `scatter`, the file's figure throughout.
+        assert_eq!(learnt(&still(), 500, 0.2), 0.05);
+    }
+
+    #[test]
+    fn with_a_noisy_camera_the_learnt_figure_steadies_the_heading() {
+        let truth = |_| 0.7;
+        let fixed = errors(&still(), 500, 0.2, truth);
+        let learnt = errors(&learning(2.0), 500, 0.2, truth);
+        let (f, l) = (mean(&fixed[250..]), mean(&learnt[250..]));
+        assert!(l < 0.8 * f, "learnt {l} against fixed {f}");
     }
 }

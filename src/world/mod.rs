@@ -184,6 +184,18 @@ impl WorldParams {
                 ));
             }
         }
+        let scatter = p.robots.still_heading.and_then(|s| s.scatter);
+        if let Some(s) = scatter.filter(|s| {
+            !(s.times.is_finite() && s.times > 0.0 && s.window.is_finite() && s.window > 0.0)
+        }) {
+            return Err(invalid(
+                "robots.still_heading.scatter",
+                format!(
+                    "times and window must be positive, have {} and {}",
+                    s.times, s.window
+                ),
+            ));
+        }
         if p.defender_plate == p.attacker_plate {
             return Err(invalid(
                 "attacker_plate",
@@ -343,6 +355,8 @@ mod tests {
         assert_eq!(p.ball.max_speed, 3000.0);
         assert_eq!(p.defender_plate, PlateColor::Green);
         assert_eq!(p.tick_rate, 30.0);
+        let still = p.robots.still_heading.unwrap();
+        assert!(still.scatter.is_some(), "the heading's noise is learnt");
     }
 
     #[test]
@@ -357,6 +371,9 @@ mod tests {
                 .to_string()
                 .contains("lost_after")
         );
+        let text = WORLD_PARAMS.replacen("times: 3.0", "times: 0.0", 1);
+        let err = WorldParams::parse(&text, "w.ron").unwrap_err().to_string();
+        assert!(err.contains("robots.still_heading.scatter"), "{err}");
         let text = WORLD_PARAMS.replacen("tick_rate: 30.0", "tick_rate: 30.0 x", 1);
         assert!(
             WorldParams::parse(&text, "w.ron")
