@@ -7,6 +7,7 @@ use std::path::Path;
 use glam::DVec2;
 use tractor_crab::sim::drill::{drill_match, drill_plan};
 use tractor_crab::sim::game::{Match, MatchConfig};
+use tractor_crab::world::GameState;
 
 fn plan(p: &str) -> tractor_crab::plan::Plan {
     tractor_crab::plan::load(Path::new(p)).unwrap().0
@@ -90,12 +91,15 @@ fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_tha
     assert!(game.is_empty(), "own goals in seeds {game:?}");
 }
 
-/// Seconds to grab a ball 450 mm away from the defender of `path`, at ten
-/// angles to its heading in turn (20 s when it does not).
+/// Seconds to grab a ball 450 mm away from the defender of `path`, put
+/// at ten positions with ten headings, the ball at ten angles to the
+/// heading in turn (20 s when it does not).
 fn grab_times(path: &str) -> Vec<f64> {
     let mut m = drill(path, 7, true);
-    run(&mut m, 1.0);
+    // Past the plan's first decision (`first_decision`, 4 s after start).
+    run(&mut m, 4.5);
     let d = m.our_defender();
+    let ours = m.teams[0].color;
     let mut times = Vec::new();
     for k in 0..10 {
         // Wait for the last ball to be let go.
@@ -104,12 +108,21 @@ fn grab_times(path: &str) -> Vec<f64> {
             m.tick();
             wait += 1;
         }
-        let (me, heading) = m.robots[d].pose(&m.physics);
-        let angle = heading + f64::from(k) * 36f64.to_radians();
-        let mut at = me + DVec2::new(angle.cos(), angle.sin()) * 450.0;
-        // Kept 450 mm or more from the walls: a ball at a wall is another test.
-        at = DVec2::new(at.x.clamp(-1000.0, 1000.0), at.y.clamp(-600.0, 600.0));
+        // Ten positions across the middle of the pitch, ten headings; the
+        // ball 450 mm away at ten angles to the heading, so every ball
+        // lies 450 mm or more from the walls (a ball at a wall is another test).
+        let f = f64::from(k);
+        let me = DVec2::new(-550.0 + f * 122.0, if k % 2 == 0 { 150.0 } else { -150.0 });
+        let heading = (f * 71.0).to_radians();
+        // Put there while play is stopped, and seen for half a second
+        // before play resumes: a robot does not jump across the pitch.
+        m.tell(GameState::Stopped, ours);
+        m.physics.place_robot(m.robots[d].body, me, heading);
+        let angle = heading + f * 36f64.to_radians();
+        let at = me + DVec2::new(angle.cos(), angle.sin()) * 450.0;
         m.place_ball(at, DVec2::ZERO);
+        run(&mut m, 0.5);
+        m.tell(GameState::Normal, ours);
         let start = m.now();
         while m.now() - start < 20.0 && !m.holds(d) {
             m.tick();
@@ -121,11 +134,11 @@ fn grab_times(path: &str) -> Vec<f64> {
 
 #[test]
 fn grabs_from_ten_positions_and_headings_are_faster_than_in_2016() {
-    // The target is each within 4 s; game.ron takes longer on 3 of
-    // the 10 (5.6, 8.3 and 14.7 s: two balls placed where the turning
-    // robot's open arm knocks them away, then chased; docs/play.md reports
-    // it as missed). What holds: every ball is grabbed, and in less time
-    // in all than the 2016 approach.
+    // The target is each within 4 s; game.ron takes longer on 2 of
+    // the 10 (5.8 s, where the open arm nudges the ball as the robot slides
+    // in and the close misses, and 4.1 s; docs/play.md reports it as
+    // missed). What holds: every ball is grabbed, and in less time in all
+    // than the 2016 approach.
     let game = grab_times("plans/game.ron");
     let seed = grab_times("plans/seed.ron");
     assert!(game.iter().all(|&t| t < 20.0), "not grabbed: {game:?}");

@@ -179,6 +179,9 @@ pub fn shots(config: MatchConfig, shots: u32) -> Result<ShotsReport, VisionError
 /// defender holds it within [`GRAB_TIMEOUT`] seconds.
 pub fn grab(config: MatchConfig, trials: u32) -> Result<GrabReport, VisionError> {
     let mut rng = fastrand::Rng::with_seed(config.seed ^ 0x62ab);
+    // The first ball once the plan decides at all (`first_decision` after
+    // start-up), so that its time is the grab's alone.
+    let settle = config.ours.timing.first_decision + 0.5;
     let mut m = drill_match(config)?;
     let (l, w) = {
         let p = &m.pitch().spec;
@@ -186,7 +189,7 @@ pub fn grab(config: MatchConfig, trials: u32) -> Result<GrabReport, VisionError>
     };
     let defender = m.our_defender();
     let mut report = GrabReport::default();
-    run(&mut m, 1.0);
+    run(&mut m, settle);
     for _ in 0..trials {
         // Let go of the last ball first.
         let mut wait = 0;
