@@ -96,8 +96,8 @@ fn a_ball_rolling_past_our_defender_towards_our_goal_is_turned_in_less_often_tha
 /// heading in turn (20 s when it does not).
 fn grab_times(path: &str) -> Vec<f64> {
     let mut m = drill(path, 7, true);
-    // Past the plan's first decision (`first_decision`, 4 s after start).
-    run(&mut m, 4.5);
+    // Past the plan's first decision, as the grab drill waits.
+    run(&mut m, plan(path).timing.first_decision + 0.5);
     let d = m.our_defender();
     let ours = m.teams[0].color;
     let mut times = Vec::new();
