@@ -1,6 +1,7 @@
 //! The planner in a headless match with Time stepped by hand: the timing of
 //! decisions, a plan's own interrupts and their rate limit, deciding again
-//! off the path, hot reload,
+//! off the path, the has-ball belief kept through a moment of the ball seen
+//! beside the grabbers, hot reload,
 //! `crab explain` as a command, and stale braking.
 
 mod common;
@@ -395,4 +396,100 @@ fn our_robot_brakes_when_the_world_goes_stale() {
         "{sent:?}"
     );
     assert!(brakes.len() >= 2, "again every second: {brakes:?}");
+}
+
+/// A plan that only holds still, its has-ball belief as `game.ron`'s but
+/// for `has_ball_lost`.
+fn holding_plan(lost: f64) -> Plan {
+    let text = format!(
+        r#"(
+    extends: "common.ron",
+    robots: {{ 1: "defender", 2: "attacker" }},
+    params: {{ "has_ball_width": Mm(150), "has_ball_lost": S({lost}) }},
+    roles: {{
+        "defender": [(when: Always, goal: "Wait")],
+        "attacker": [(when: Always, goal: "Wait")],
+    }},
+    goals: {{ "Wait": [(when: Always, action: Hold)] }},
+)"#
+    );
+    plan::compile(&text, "plans/holding-test.ron").unwrap().0
+}
+
+/// Our defender at (-500, 0) facing +x with closed grabbers, the ball
+/// seen at each of `aside` in turn, 140 mm ahead and that far to its
+/// side: for each frame, whether the Situation's ball lies outside the
+/// held zone, and whether the belief holds it.
+fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
+    use tractor_crab::plan::decision::Grabbers;
+    use tractor_crab::plan::situation::Situation;
+    let mut app = playing(holding_plan(lost), None);
+    let me = (DVec2::new(-500.0, 0.0), 0.0);
+    see(&mut app, DVec2::new(-360.0, 0.0), me);
+    let world = app.world_mut();
+    for (c, mut g) in world
+        .query::<(&Controlled, &mut Grabbers)>()
+        .iter_mut(world)
+    {
+        if c.link == Address::Defender {
+            g.open = false;
+        }
+    }
+    let mut out = Vec::new();
+    for &y in aside {
+        see(&mut app, DVec2::new(-360.0, y), me);
+        let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
+        let world = app.world_mut();
+        let s = world
+            .query::<(&Controlled, &Situation)>()
+            .iter(world)
+            .find(|(c, _)| c.link == Address::Defender)
+            .map(|(_, s)| s.clone())
+            .unwrap();
+        let ball = s.ball.expect("the ball is seen").at - s.me.at;
+        let outside = ball.y.abs() > 75.0 || ball.x < 0.0;
+        out.push((t, outside, s.has_ball));
+    }
+    out
+}
+
+#[test]
+fn a_held_ball_seen_beside_the_grabbers_for_a_moment_stays_held() {
+    // Held for a second, then a blip: out to 120 mm beside and back, at
+    // speeds the world model believes at once.
+    let mut blip: Vec<f64> = vec![0.0; 25];
+    blip.extend([40.0, 80.0, 120.0, 120.0, 80.0, 40.0]);
+    blip.extend([0.0; 10]);
+    let game = held_beliefs(0.2, &blip);
+    assert!(
+        game.iter().any(|f| f.1),
+        "the blip is seen outside: {game:?}"
+    );
+    assert!(
+        game.iter().all(|f| f.2),
+        "game.ron's belief lost it: {game:?}"
+    );
+    // The 2016 belief (lost at once) reads the same blip as a miss.
+    let seed = held_beliefs(0.0, &blip);
+    assert!(seed.iter().any(|f| f.1 && !f.2), "{seed:?}");
+
+    // The ball gone for good: lost 0.2 s after it is first seen outside.
+    let mut gone: Vec<f64> = vec![0.0; 25];
+    gone.extend((1..=10).map(|k| f64::from(k) * 20.0));
+    gone.extend([200.0; 15]);
+    for (lost, frames) in [
+        (0.2, held_beliefs(0.2, &gone)),
+        (0.0, held_beliefs(0.0, &gone)),
+    ] {
+        let out = frames.iter().find(|f| f.1).expect("seen outside").0;
+        let lost_at = frames.iter().find(|f| !f.2).expect("lost").0;
+        assert!(
+            lost_at - out >= lost - 1e-9 && lost_at - out <= lost + 0.04 + 1e-9,
+            "has_ball_lost {lost}: outside at {out}, lost at {lost_at}: {frames:?}"
+        );
+        assert!(
+            frames.iter().skip_while(|f| f.2).all(|f| !f.2),
+            "{frames:?}"
+        );
+    }
 }

@@ -324,7 +324,7 @@ fn crab_check_prints_summaries_or_errors() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("plans/game.ron (with plans/common.ron): ok: 87 params; defender 11 rules, attacker 8 rules; 10 goals; 1 interrupts"),
+        out.contains("plans/game.ron (with plans/common.ron): ok: 88 params; defender 11 rules, attacker 8 rules; 10 goals; 1 interrupts"),
         "{out}"
     );
     assert_eq!(out.lines().count(), 3);

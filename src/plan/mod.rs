@@ -6,6 +6,7 @@
 //! - [`vocabulary`], [`params`]: the actions and their arguments; the timing and beliefs;
 //! - [`logic`]: compiled preconditions and the coverage checks;
 //! - [`situation`]: what a robot's planner knows this tick, and which preconditions hold;
+//! - [`hold`]: the has-ball belief kept through a frame or two of the ball seen beside the grabbers;
 //! - [`decision`]: a decision's components and the planner's system sets;
 //! - [`plugin`]: the planner's systems in Assess, Decide and Act;
 //! - [`actions`]: one file and one system per action;
@@ -23,6 +24,7 @@ pub mod decision;
 pub mod explain;
 pub mod files;
 pub mod geometry;
+pub mod hold;
 pub mod keyed;
 pub mod logic;
 pub mod outline;

@@ -163,11 +163,16 @@ pub struct Beliefs {
     pub shot_arm: f64,
     /// A shot aims no nearer a post than this, mm (`plan::aim`).
     pub post_margin: f64,
+    /// A ball the belief held counts as lost only once it has been seen
+    /// outside the held zone this long, s: the camera's view of a ball
+    /// between the arms jumps for a frame or two. A ball never seen held
+    /// after a close is a miss at once (0, the 2016 belief: lost at once).
+    pub has_ball_lost: f64,
 }
 
 impl Beliefs {
     /// The params, in the order of the fields.
-    pub const PARAMS: [(&'static str, Kind); 15] = [
+    pub const PARAMS: [(&'static str, Kind); 16] = [
         ("catch_zone_length", Kind::Length),
         ("catch_zone_width", Kind::Length),
         ("has_ball_margin", Kind::Length),
@@ -183,10 +188,11 @@ impl Beliefs {
         ("longest_move", Kind::Length),
         ("shot_arm", Kind::Length),
         ("post_margin", Kind::Length),
+        ("has_ball_lost", Kind::Time),
     ];
 
     /// From values in the order of [`Beliefs::PARAMS`].
-    pub fn from_values(v: [f64; 15]) -> Beliefs {
+    pub fn from_values(v: [f64; 16]) -> Beliefs {
         Beliefs {
             catch_zone_length: v[0],
             catch_zone_width: v[1],
@@ -203,6 +209,7 @@ impl Beliefs {
             longest_move: v[12],
             shot_arm: v[13],
             post_margin: v[14],
+            has_ball_lost: v[15],
         }
     }
 

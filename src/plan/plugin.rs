@@ -22,6 +22,7 @@ use super::decision::{
     ChosenAction, Considered, CurrentGoal, Decided, Deciding, DecisionClock, Explanation, Grabbers,
     LastDecision, Memory, Order, PlanSystems, SentText, anyone_deciding,
 };
+use super::hold::HoldMemory;
 use super::reload::{ActivePlan, reload_plan};
 use super::situation::{BallFacts, GoalFacts, RobotFacts, Seen, Situation};
 use super::spec::GameStateSpec;
@@ -122,6 +123,7 @@ pub fn attach_planner(
                 slowed: false,
             },
             Situation::default(),
+            HoldMemory::default(),
             CurrentGoal::default(),
             ChosenAction::default(),
             Decided::default(),
@@ -148,12 +150,14 @@ fn seen(t: &Tracking) -> bool {
 
 /// What Assess reads besides the world: our side of the pitch (the team
 /// frame), the links (does a robot run the extensions?) and the pitch
-/// (where are the walls?), the last two perhaps absent.
+/// (where are the walls?), the last two perhaps absent, and the clock
+/// (how long a held ball has been seen outside the grabbers).
 #[derive(bevy_ecs::system::SystemParam)]
 pub struct Setting<'w> {
     sides: Res<'w, Sides>,
     radios: Option<Res<'w, crate::comms::Radios>>,
     pitch: Option<Res<'w, crate::world::Pitch>>,
+    time: Res<'w, Time>,
 }
 
 /// Each robot we control: what it sees, and what the plan's beliefs make of it.
@@ -175,13 +179,21 @@ pub fn assess_situations(
         With<Robot>,
     >,
     setting: Setting,
-    mut ours: Query<(Entity, &Controlled, &Grabbers, &mut Situation)>,
+    mut ours: Query<(
+        Entity,
+        &Controlled,
+        &Grabbers,
+        &mut HoldMemory,
+        &mut Situation,
+    )>,
 ) {
     let Setting {
         sides,
         radios,
         pitch,
+        time,
     } = setting;
+    let now = time.elapsed_secs_f64();
     let field_half = pitch.as_ref().map_or(glam::DVec2::ZERO, |p| {
         glam::DVec2::new(p.spec.length, p.spec.width) / 2.0
     });
@@ -207,7 +219,7 @@ pub fn assess_situations(
         at: p.team,
         heading: h.team,
     };
-    for (entity, controlled, grabbers, mut situation) in &mut ours {
+    for (entity, controlled, grabbers, mut held, mut situation) in &mut ours {
         let Ok((_, pose, heading, tracking, ..)) = robots.get(entity) else {
             continue;
         };
@@ -240,6 +252,12 @@ pub fn assess_situations(
             },
             opponents,
             &plan.plan.beliefs,
+        );
+        situation.has_ball = held.holds(
+            grabbers.open,
+            situation.has_ball,
+            now,
+            plan.plan.beliefs.has_ball_lost,
         );
         situation.extensions = radios
             .as_ref()

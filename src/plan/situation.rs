@@ -374,6 +374,7 @@ mod tests {
             longest_move: 0.0,
             shot_arm: 140.0,
             post_margin: 80.0,
+            has_ball_lost: 0.0,
         }
     }
 
