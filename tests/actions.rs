@@ -20,8 +20,8 @@ use tractor_crab::plan::vocabulary::{ActionDef, ArgDef, Kind};
 use tractor_crab::plan::{self, Plan};
 use tractor_crab::protocol::{Address, Instruction};
 use tractor_crab::world::{
-    BallDetection, Controlled, Detections, Freshness, Pitch, PlateColor, RobotDetection, Side,
-    TeamColor, WorldParams,
+    BallDetection, Detections, Freshness, Pitch, PlateColor, RobotDetection, Side, TeamColor,
+    WorldParams,
 };
 
 fn game() -> Plan {
@@ -76,13 +76,7 @@ fn assess_writes_each_robots_situation_from_detections() {
         });
         app.update();
     }
-    let world = app.world_mut();
-    let s = world
-        .query::<(&Controlled, &Situation)>()
-        .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
-        .map(|(_, s)| s.clone())
-        .unwrap();
+    let s = common::defender_situation(&mut app);
     assert_eq!(s.state, GameStateSpec::Stopped);
     assert_eq!(s.freshness, Freshness::Fresh);
     // Team frame: our goal at -x.

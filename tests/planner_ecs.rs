@@ -422,7 +422,6 @@ fn holding_plan(lost: f64) -> Plan {
 /// held zone, and whether the belief holds it.
 fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
     use tractor_crab::plan::decision::Grabbers;
-    use tractor_crab::plan::situation::Situation;
     let mut app = playing(holding_plan(lost), None);
     let me = (DVec2::new(-500.0, 0.0), 0.0);
     see(&mut app, DVec2::new(-360.0, 0.0), me);
@@ -439,13 +438,7 @@ fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
     for &y in aside {
         see(&mut app, DVec2::new(-360.0, y), me);
         let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        let world = app.world_mut();
-        let s = world
-            .query::<(&Controlled, &Situation)>()
-            .iter(world)
-            .find(|(c, _)| c.link == Address::Defender)
-            .map(|(_, s)| s.clone())
-            .unwrap();
+        let s = common::defender_situation(&mut app);
         let ball = s.ball.expect("the ball is seen").at - s.me.at;
         let outside = ball.y.abs() > 75.0 || ball.x < 0.0;
         out.push((t, outside, s.has_ball));

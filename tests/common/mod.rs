@@ -84,6 +84,19 @@ pub fn planned_app(
     app
 }
 
+/// The Situation our defender's planner assessed on the last update.
+pub fn defender_situation(app: &mut bevy_app::App) -> tractor_crab::plan::situation::Situation {
+    use tractor_crab::plan::situation::Situation;
+    use tractor_crab::world::Controlled;
+    let world = app.world_mut();
+    world
+        .query::<(&Controlled, &Situation)>()
+        .iter(world)
+        .find(|(c, _)| c.link == Address::Defender)
+        .map(|(_, s)| s.clone())
+        .expect("our defender has a Situation")
+}
+
 /// A refereed match of `ours` against `plans/opponents/basic.ron` on pitch
 /// 0 with the default figures, seed `seed`.
 pub fn sim_config(
