@@ -2,8 +2,10 @@
 //!
 //! [`Situation::assess`](super::situation::Situation::assess) judges one
 //! frame: closed grabbers hold the ball when it is unseen or seen where a
-//! held ball sits. The camera's view of a ball between the arms jumps for
-//! a frame or two (the arms cover part of it), and until issue 15's
+//! held ball sits. The world model's held ball jumps beside the arms for
+//! a frame or two (its filters and the robot's follow a start, a stop or a
+//! push differently; a real camera's view of a ball half under the arms
+//! can only add to that), and until issue 15's
 //! twentieth pass each jump that fell outside the held zone read as a miss
 //! on the next decision: the robot opened its grabbers on the ball it held
 //! and caught it again, over and over while it carried the ball or stepped

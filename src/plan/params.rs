@@ -164,8 +164,8 @@ pub struct Beliefs {
     /// A shot aims no nearer a post than this, mm (`plan::aim`).
     pub post_margin: f64,
     /// A ball the belief held counts as lost only once it has been seen
-    /// outside the held zone this long, s: the camera's view of a ball
-    /// between the arms jumps for a frame or two. A ball never seen held
+    /// outside the held zone this long, s: the world model's held ball
+    /// jumps beside the arms for a frame or two. A ball never seen held
     /// after a close is a miss at once (0, the 2016 belief: lost at once).
     pub has_ball_lost: f64,
 }
