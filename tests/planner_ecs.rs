@@ -128,15 +128,15 @@ fn last_decision(app: &mut bevy_app::App) -> Option<f64> {
         .and_then(|(_, clock)| clock.last_at)
 }
 
-/// A plan whose only interrupt is its own: the ball within 400 mm, for
-/// the roles given, at most every 2 s; otherwise robots decide every 5 s.
-fn interrupt_plan(roles: &str) -> Plan {
+/// A plan in which every robot holds still, with `params` and
+/// `interrupts` (RON, without their brackets) on top of `common.ron`.
+fn waiting_plan(params: &str, interrupts: &str, name: &str) -> Plan {
     let text = format!(
         r#"(
     extends: "common.ron",
     robots: {{ 1: "defender", 2: "attacker" }},
-    params: {{ "default_delay": S(5.0) }},
-    interrupts: [(when: BallWithin(Mm(400)), at_most_every: S(2.0), roles: [{roles}])],
+    params: {{ {params} }},
+    interrupts: [{interrupts}],
     roles: {{
         "defender": [(when: Always, goal: "Wait")],
         "attacker": [(when: Always, goal: "Wait")],
@@ -144,7 +144,17 @@ fn interrupt_plan(roles: &str) -> Plan {
     goals: {{ "Wait": [(when: Always, action: Hold)] }},
 )"#
     );
-    plan::compile(&text, "plans/interrupt-test.ron").unwrap().0
+    plan::compile(&text, name).unwrap().0
+}
+
+/// A plan whose only interrupt is its own: the ball within 400 mm, for
+/// the roles given, at most every 2 s; otherwise robots decide every 5 s.
+fn interrupt_plan(roles: &str) -> Plan {
+    waiting_plan(
+        r#""default_delay": S(5.0)"#,
+        &format!("(when: BallWithin(Mm(400)), at_most_every: S(2.0), roles: [{roles}])"),
+        "plans/interrupt-test.ron",
+    )
 }
 
 /// The defender's first `n` decisions under `plan`, each frame showing
@@ -401,19 +411,11 @@ fn our_robot_brakes_when_the_world_goes_stale() {
 /// A plan that only holds still, its has-ball belief as `game.ron`'s but
 /// for `has_ball_lost`.
 fn holding_plan(lost: f64) -> Plan {
-    let text = format!(
-        r#"(
-    extends: "common.ron",
-    robots: {{ 1: "defender", 2: "attacker" }},
-    params: {{ "has_ball_width": Mm(150), "has_ball_lost": S({lost}) }},
-    roles: {{
-        "defender": [(when: Always, goal: "Wait")],
-        "attacker": [(when: Always, goal: "Wait")],
-    }},
-    goals: {{ "Wait": [(when: Always, action: Hold)] }},
-)"#
-    );
-    plan::compile(&text, "plans/holding-test.ron").unwrap().0
+    waiting_plan(
+        &format!(r#""has_ball_width": Mm(150), "has_ball_lost": S({lost})"#),
+        "",
+        "plans/holding-test.ron",
+    )
 }
 
 /// Our defender at (-500, 0) facing +x with closed grabbers, the ball
