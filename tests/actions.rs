@@ -459,35 +459,22 @@ fn game_rons_defender_defends_through_their_kickoff() {
         let e = d.explanation.clone().expect("explained");
         (e.goal.to_string(), e.action.map(String::from))
     };
-    // On the defending point, facing the ball on the centre spot.
-    let waiting = scene(
-        (-1105.0, 0.0, 0.0),
-        (0.0, 0.0, 0.0, 0.0),
-        "open",
-        "KickoffThem",
-    );
-    assert_eq!(
-        decide(&seed, &waiting).instructions,
-        [Instruction::Brake(1000)]
-    );
+    // On the defending point, facing the ball: the ball on the centre
+    // spot, then kicked and seen before the state turns to play, 400 mm
+    // away, its path crossing the defender's sideways line 84 mm to its
+    // right.
+    let at_kickoff = |ball| scene((-1105.0, 0.0, 0.0), ball, "open", "KickoffThem");
+    let waiting = at_kickoff((0.0, 0.0, 0.0, 0.0));
+    let kicked = at_kickoff((-700.0, -50.0, -2400.0, -200.0));
+    for s in [&waiting, &kicked] {
+        assert_eq!(decide(&seed, s).instructions, [Instruction::Brake(1000)]);
+    }
     let d = decide(&game(), &waiting);
     assert_eq!(goal_and_action(&d).0, "Defend");
     assert!(
         !matches!(d.instructions[..], [Instruction::Brake(_)]),
         "{:?}",
         d.instructions
-    );
-    // The kick, seen before the state turns to play: 400 mm away, its
-    // path crossing the defender's sideways line 84 mm to its right.
-    let kicked = scene(
-        (-1105.0, 0.0, 0.0),
-        (-700.0, -50.0, -2400.0, -200.0),
-        "open",
-        "KickoffThem",
-    );
-    assert_eq!(
-        decide(&seed, &kicked).instructions,
-        [Instruction::Brake(1000)]
     );
     let d = decide(&game(), &kicked);
     assert_eq!(
