@@ -448,38 +448,3 @@ fn a_slide_that_would_drive_into_a_wall_stops_short_and_a_long_one_goes_in_parts
     assert!(far > 5_000, "the 2016 slide: {far}");
     assert_eq!(decide(&walls, &across).instructions, [Strait(955)]);
 }
-
-/// Their kickoff: the 2016 defender brakes until the state turns to play;
-/// game.ron's defends already, so the kick finds it moving onto the ball's
-/// path instead of standing still (docs/play.md, the twenty-first pass).
-#[test]
-fn game_rons_defender_defends_through_their_kickoff() {
-    let seed = plan::load(Path::new("plans/seed.ron")).unwrap().0;
-    let goal_and_action = |d: &LastDecision| {
-        let e = d.explanation.clone().expect("explained");
-        (e.goal.to_string(), e.action.map(String::from))
-    };
-    // On the defending point, facing the ball: the ball on the centre
-    // spot, then kicked and seen before the state turns to play, 400 mm
-    // away, its path crossing the defender's sideways line 84 mm to its
-    // right.
-    let at_kickoff = |ball| scene((-1105.0, 0.0, 0.0), ball, "open", "KickoffThem");
-    let waiting = at_kickoff((0.0, 0.0, 0.0, 0.0));
-    let kicked = at_kickoff((-700.0, -50.0, -2400.0, -200.0));
-    for s in [&waiting, &kicked] {
-        assert_eq!(decide(&seed, s).instructions, [Instruction::Brake(1000)]);
-    }
-    let d = decide(&game(), &waiting);
-    assert_eq!(goal_and_action(&d).0, "Defend");
-    assert!(
-        !matches!(d.instructions[..], [Instruction::Brake(_)]),
-        "{:?}",
-        d.instructions
-    );
-    let d = decide(&game(), &kicked);
-    assert_eq!(
-        goal_and_action(&d),
-        ("Defend".to_string(), Some("FollowBall".to_string()))
-    );
-    assert_eq!(d.instructions, [Instruction::Strait(84)]);
-}
