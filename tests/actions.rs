@@ -76,7 +76,7 @@ fn assess_writes_each_robots_situation_from_detections() {
         });
         app.update();
     }
-    let s = common::defender_situation(&mut app);
+    let s = common::defender::<Situation>(&mut app);
     assert_eq!(s.state, GameStateSpec::Stopped);
     assert_eq!(s.freshness, Freshness::Fresh);
     // Team frame: our goal at -x.

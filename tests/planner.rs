@@ -16,6 +16,8 @@ use tractor_crab::world::{
     Controlled, Heading, Pitch, PlateColor, Pose, Side, TeamColor, WorldParams,
 };
 
+mod common;
+
 /// The 2016 behaviour these scenes check: `seed.ron`.
 fn game() -> Plan {
     plan::load(Path::new("plans/seed.ron")).unwrap().0
@@ -445,12 +447,8 @@ fn appendix_d2_and_d3_rows() {
 
 /// The catch-point our defender's planner keeps.
 fn kept_catch_point(app: &mut bevy_app::App) -> DVec2 {
-    let world = app.world_mut();
-    world
-        .query::<(&Controlled, &Memory)>()
-        .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
-        .and_then(|(_, m)| m.catch_point)
+    common::defender::<Memory>(app)
+        .catch_point
         .expect("a catch-point kept")
         .0
 }

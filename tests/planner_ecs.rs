@@ -120,12 +120,7 @@ fn decisions_wait_for_the_first_delay_then_follow_each_actions_delay() {
 }
 
 fn last_decision(app: &mut bevy_app::App) -> Option<f64> {
-    let world = app.world_mut();
-    world
-        .query::<(&Controlled, &DecisionClock)>()
-        .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
-        .and_then(|(_, clock)| clock.last_at)
+    common::defender::<DecisionClock>(app).last_at
 }
 
 /// A plan in which every robot holds still, with `params` and
@@ -440,7 +435,7 @@ fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
     for &y in aside {
         see(&mut app, DVec2::new(-360.0, y), me);
         let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        let s = common::defender_situation(&mut app);
+        let s = common::defender::<tractor_crab::plan::situation::Situation>(&mut app);
         let ball = s.ball.expect("the ball is seen").at - s.me.at;
         let outside = ball.y.abs() > 75.0 || ball.x < 0.0;
         out.push((t, outside, s.has_ball));

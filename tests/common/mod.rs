@@ -84,17 +84,17 @@ pub fn planned_app(
     app
 }
 
-/// The Situation our defender's planner assessed on the last update.
-pub fn defender_situation(app: &mut bevy_app::App) -> tractor_crab::plan::situation::Situation {
-    use tractor_crab::plan::situation::Situation;
+/// A component of our defender's entity as the last update left it (its
+/// `Situation`, `DecisionClock`, planner `Memory`, ...).
+pub fn defender<C: bevy_ecs::component::Component + Clone>(app: &mut bevy_app::App) -> C {
     use tractor_crab::world::Controlled;
     let world = app.world_mut();
     world
-        .query::<(&Controlled, &Situation)>()
+        .query::<(&Controlled, &C)>()
         .iter(world)
         .find(|(c, _)| c.link == Address::Defender)
-        .map(|(_, s)| s.clone())
-        .expect("our defender has a Situation")
+        .map(|(_, x)| x.clone())
+        .unwrap_or_else(|| panic!("our defender has a {}", std::any::type_name::<C>()))
 }
 
 /// A refereed match of `ours` against `plans/opponents/basic.ron` on pitch
