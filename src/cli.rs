@@ -385,7 +385,7 @@ pub fn load_plan(path: &Path) -> Result<crate::plan::Plan> {
     for w in warnings {
         tracing::warn!(
             "{}:{}:{}: {}",
-            path.display(),
+            w.file,
             w.line,
             w.column,
             crate::suggest::clip_quoted(&w.message)

@@ -488,6 +488,7 @@ fn a_bad_sweep_exits_2_before_any_match() {
     for (arg, why) in [
         ("close_tme=S(1)..S(2):2", "did you mean close_time"),
         ("close_time=Mm(1)..Mm(2):2", "Time"),
+        ("pass_margin=Mm(1)..Mm(2):2", "nothing in the plan reads"),
         ("close_time=S(2)..S(1):2", "low first"),
         ("close_time=S(1)..S(2):0", "1 to 1000"),
         ("close_time=S(1)..S(2):1001", "1 to 1000"),

@@ -312,6 +312,20 @@ fn warnings_do_not_stop_a_plan() {
             .any(|t| t.contains("goal `Unused` is chosen by no rule")),
         "{texts:?}"
     );
+    // Nothing reads the misspelt param; its warning is at its entry and
+    // names the param it meant. The base's params this plan leaves unread
+    // are a library's, and say nothing.
+    let unread: Vec<&String> = texts
+        .iter()
+        .filter(|t| t.contains("read by nothing"))
+        .collect();
+    assert_eq!(
+        unread,
+        [
+            "17:9: param `defend_radus` is read by nothing in this plan, so it changes nothing (did you mean `defend_radius`?)"
+        ],
+        "{texts:?}"
+    );
 }
 
 #[test]
@@ -353,7 +367,7 @@ fn crab_check_prints_summaries_or_errors() {
         .unwrap();
     assert!(o.status.success());
     assert!(
-        String::from_utf8_lossy(&o.stdout).contains("warnings.ron:22:14: warning: defender rule 4")
+        String::from_utf8_lossy(&o.stdout).contains("warnings.ron:24:14: warning: defender rule 4")
     );
     // A match run refuses a broken plan before anything runs.
     let o = Command::new(crab)

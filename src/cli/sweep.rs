@@ -158,6 +158,12 @@ impl Sweep {
                 self.param
             ));
         };
+        if plan.unused.contains(&self.param) {
+            return Err(format!(
+                "--sweep: nothing in the plan reads `{}`, so every value would play the same",
+                self.param
+            ));
+        }
         let (given, _) = kind_of(self.lo);
         if given != kind {
             return Err(format!(
@@ -365,6 +371,10 @@ mod tests {
         let s = Sweep::parse("close_time=Mm(1)..Mm(2):2").unwrap();
         let e = s.check(&plan).unwrap_err();
         assert!(e.contains("Time") && e.contains("Length"), "{e}");
+        // game.ron never passes, so common.ron's pass params are unread.
+        let s = Sweep::parse("pass_margin=Mm(1)..Mm(2):2").unwrap();
+        let e = s.check(&plan).unwrap_err();
+        assert!(e.contains("nothing in the plan reads `pass_margin`"), "{e}");
         assert!(
             Sweep::parse("close_time=S(1)..S(2):2")
                 .unwrap()

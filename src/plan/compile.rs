@@ -127,6 +127,9 @@ pub struct Plan {
     pub file_names: Vec<Arc<str>>,
     /// The params, in run-time units (mm, radians, seconds, mm/s), as merged.
     pub params: IndexMap<String, (Kind, f64)>,
+    /// The params that nothing in the plan reads: setting one changes
+    /// nothing (an extended file's library entries, or a misspelling).
+    pub unused: Vec<String>,
     /// The delay model, stale braking and the rotation threshold.
     pub timing: Timing,
     /// What Assess believes.
@@ -190,6 +193,7 @@ pub fn compile_files(
     let mut ctx = Ctx {
         files,
         params: IndexMap::new(),
+        used: Default::default(),
     };
     for (file, f) in files.iter().enumerate() {
         for (name, q) in &f.spec.params {
@@ -325,6 +329,12 @@ pub fn compile_files(
             .params
             .iter()
             .map(|(n, (k, v, _))| (n.to_string(), (*k, *v)))
+            .collect(),
+        unused: ctx
+            .params
+            .keys()
+            .filter(|n| !ctx.used.borrow().contains(**n))
+            .map(|n| n.to_string())
             .collect(),
         timing: Timing::from_values(timing),
         beliefs: Beliefs::from_values(beliefs),
@@ -518,6 +528,26 @@ fn check(
             warnings.push(warning(f, *at, message.clone()));
         }
     }
+    // A param of an extended file is a library entry: it may go unused.
+    // One the plan's own file sets and nothing reads is most often a
+    // misspelling, which would leave the base's value in play unsaid.
+    let last = ctx.files.len() - 1;
+    let used = ctx.used.borrow();
+    let read: Vec<&str> = used.iter().map(String::as_str).collect();
+    for name in plan.unused.iter().filter(|_| !plan.roles.is_empty()) {
+        if let Some(&at) = ctx.files[last].spans.params.get(name) {
+            let hint = crate::suggest::nearest(name, &read)
+                .map(|n| format!(" (did you mean `{n}`?)"))
+                .unwrap_or_default();
+            warnings.push(warning(
+                last,
+                at,
+                format!(
+                    "param `{name}` is read by nothing in this plan, so it changes nothing{hint}"
+                ),
+            ));
+        }
+    }
     for (role, (name, from)) in plan.roles.iter().zip(roles) {
         let spans = &ctx.files[from.file].spans.roles[name];
         let conds: Vec<&Cond> = role.rules.iter().map(|r| &r.when).collect();
@@ -546,7 +576,7 @@ fn check(
             warnings.push(warning(from.file, at, format!("goal `{name}`: all its actions can be inapplicable at once (then the robot does nothing)")));
         }
         // A goal of an extended file is a library entry: it may go unused.
-        let own = from.file == ctx.files.len() - 1;
+        let own = from.file == last;
         if own
             && !plan
                 .roles

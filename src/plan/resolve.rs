@@ -70,6 +70,8 @@ pub struct Ctx<'a> {
     pub files: &'a [PlanFile],
     /// Every param: kind, value in run-time units, file.
     pub params: IndexMap<&'a str, (Kind, f64, usize)>,
+    /// The params some part of the plan has asked for, so far.
+    pub used: std::cell::RefCell<std::collections::HashSet<String>>,
 }
 
 impl Ctx<'_> {
@@ -92,6 +94,7 @@ impl Ctx<'_> {
         at: usize,
         user: &str,
     ) -> Result<f64, AssetError> {
+        self.used.borrow_mut().insert(name.to_string());
         match self.params.get(name) {
             Some((k, v, _)) if *k == kind => Ok(*v),
             Some((k, ..)) => Err(self.wrong_unit(file, at, user, name, kind, *k)),
