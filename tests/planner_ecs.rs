@@ -59,6 +59,16 @@ fn playing(plan: Plan, path: Option<std::path::PathBuf>) -> bevy_app::App {
 }
 
 fn see(app: &mut bevy_app::App, ball: DVec2, defender: (DVec2, f64)) {
+    see_with_mate(app, ball, defender, None);
+}
+
+/// As [`see`], with our attacker seen too when `attacker` is given.
+fn see_with_mate(
+    app: &mut bevy_app::App,
+    ball: DVec2,
+    defender: (DVec2, f64),
+    attacker: Option<(DVec2, f64)>,
+) {
     let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64() + 0.04;
     // Plates are seen through parallax; give the position they appear at.
     let pitch = app.world().resource::<Pitch>().clone();
@@ -85,7 +95,16 @@ fn see(app: &mut bevy_app::App, ball: DVec2, defender: (DVec2, f64)) {
                 mm: seen_at(DVec2::new(1000.0, 500.0)),
                 heading: 3.0,
             },
-        ],
+        ]
+        .into_iter()
+        .chain(attacker.map(|(at, heading)| RobotDetection {
+            team: TeamColor::Blue,
+            plate: PlateColor::Pink,
+            px: DVec2::ZERO,
+            mm: seen_at(at),
+            heading,
+        }))
+        .collect(),
     });
     app.update();
 }
@@ -415,13 +434,16 @@ fn holding_plan(lost: f64) -> Plan {
 
 /// Our defender at (-500, 0) facing +x with closed grabbers, the ball
 /// seen at each of `aside` in turn, 140 mm ahead and that far to its
-/// side: for each frame, whether the Situation's ball lies outside the
-/// held zone, and whether the belief holds it.
-fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
+/// side, our attacker seen standing upfield: for each frame, whether the
+/// Situation's ball lies outside the held zone, whether the belief holds
+/// it, and whether the attacker believes its mate holds it.
+fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool, bool)> {
     use tractor_crab::plan::decision::Grabbers;
+    use tractor_crab::plan::situation::Situation;
     let mut app = playing(holding_plan(lost), None);
     let me = (DVec2::new(-500.0, 0.0), 0.0);
-    see(&mut app, DVec2::new(-360.0, 0.0), me);
+    let mate = Some((DVec2::new(300.0, -600.0), 2.0));
+    see_with_mate(&mut app, DVec2::new(-360.0, 0.0), me, mate);
     let world = app.world_mut();
     for (c, mut g) in world
         .query::<(&Controlled, &mut Grabbers)>()
@@ -433,12 +455,20 @@ fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool)> {
     }
     let mut out = Vec::new();
     for &y in aside {
-        see(&mut app, DVec2::new(-360.0, y), me);
+        see_with_mate(&mut app, DVec2::new(-360.0, y), me, mate);
         let t = app.world().resource::<bevy_time::Time>().elapsed_secs_f64();
-        let s = common::defender::<tractor_crab::plan::situation::Situation>(&mut app);
+        let s = common::defender::<Situation>(&mut app);
         let ball = s.ball.expect("the ball is seen").at - s.me.at;
         let outside = ball.y.abs() > 75.0 || ball.x < 0.0;
-        out.push((t, outside, s.has_ball));
+        let world = app.world_mut();
+        let attacker = world
+            .query::<(&Controlled, &Situation)>()
+            .iter(world)
+            .find(|(c, _)| c.link == Address::Attacker)
+            .map(|(_, s)| s.clone())
+            .expect("our attacker's situation");
+        assert!(attacker.mate.is_some(), "the attacker sees its mate");
+        out.push((t, outside, s.has_ball, attacker.mate_has_ball));
     }
     out
 }
@@ -459,9 +489,15 @@ fn a_held_ball_seen_beside_the_grabbers_for_a_moment_stays_held() {
         game.iter().all(|f| f.2),
         "game.ron's belief lost it: {game:?}"
     );
+    // The attacker believes what its mate believes, blip and all.
+    assert!(
+        game.iter().all(|f| f.3),
+        "the mate's ball read as loose: {game:?}"
+    );
     // The 2016 belief (lost at once) reads the same blip as a miss.
     let seed = held_beliefs(0.0, &blip);
     assert!(seed.iter().any(|f| f.1 && !f.2), "{seed:?}");
+    assert!(seed.iter().all(|f| f.3 == f.2), "{seed:?}");
 
     // The ball gone for good: lost 0.2 s after it is first seen outside.
     let mut gone: Vec<f64> = vec![0.0; 25];

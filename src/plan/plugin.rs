@@ -265,6 +265,14 @@ pub fn assess_situations(
             .is_some_and(|r| r.link().extensions());
         situation.field_half = field_half;
     }
+    // The teammate holds the ball when its own belief says so, memory and
+    // all: judged from this frame alone, its ball jumping beside the arms
+    // for a frame would read as loose to us while it reads as held to it.
+    let mut pairs = ours.iter_combinations_mut();
+    while let Some([(.., mut a), (.., mut b)]) = pairs.fetch_next() {
+        a.mate_has_ball |= a.mate.is_some() && b.has_ball;
+        b.mate_has_ball |= b.mate.is_some() && a.has_ball;
+    }
 }
 
 /// Which robots decide now: the delay ran out, or an interrupt of the
