@@ -432,4 +432,28 @@ fn a_key_written_twice_is_a_warning_where_it_is_repeated() {
         ),
         "{out}"
     );
+    // A match names the file the warning is in, not the plan that
+    // extends it (it named the plan's own path).
+    let dir = std::env::temp_dir().join(format!("crab-warned-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let leaf = dir.join("leaf.ron");
+    let base = std::fs::canonicalize("tests/plans/repeated.ron").unwrap();
+    std::fs::write(
+        &leaf,
+        format!("(extends: {:?})", base.display().to_string()),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_crab"))
+        .args(["sim", "--plan", &leaf.to_string_lossy()])
+        .args(["--matches", "1", "--minutes", "0.02"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("repeated.ron:8:9: params: `first_decision` is written twice")
+            && !err.contains("leaf.ron:8:9"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

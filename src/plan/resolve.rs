@@ -71,7 +71,7 @@ pub struct Ctx<'a> {
     /// Every param: kind, value in run-time units, file.
     pub params: IndexMap<&'a str, (Kind, f64, usize)>,
     /// The params some part of the plan has asked for, so far.
-    pub used: std::cell::RefCell<std::collections::HashSet<String>>,
+    pub used: std::cell::RefCell<std::collections::BTreeSet<String>>,
 }
 
 impl Ctx<'_> {
