@@ -460,13 +460,7 @@ fn held_beliefs(lost: f64, aside: &[f64]) -> Vec<(f64, bool, bool, bool)> {
         let s = common::defender::<Situation>(&mut app);
         let ball = s.ball.expect("the ball is seen").at - s.me.at;
         let outside = ball.y.abs() > 75.0 || ball.x < 0.0;
-        let world = app.world_mut();
-        let attacker = world
-            .query::<(&Controlled, &Situation)>()
-            .iter(world)
-            .find(|(c, _)| c.link == Address::Attacker)
-            .map(|(_, s)| s.clone())
-            .expect("our attacker's situation");
+        let attacker = common::ours::<Situation>(&mut app, Address::Attacker);
         assert!(attacker.mate.is_some(), "the attacker sees its mate");
         out.push((t, outside, s.has_ball, attacker.mate_has_ball));
     }

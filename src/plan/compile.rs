@@ -330,12 +330,14 @@ pub fn compile_files(
             .iter()
             .map(|(n, (k, v, _))| (n.to_string(), (*k, *v)))
             .collect(),
-        unused: ctx
-            .params
-            .keys()
-            .filter(|n| !ctx.used.borrow().contains(**n))
-            .map(|n| n.to_string())
-            .collect(),
+        unused: {
+            let used = ctx.used.borrow();
+            ctx.params
+                .keys()
+                .filter(|n| !used.contains(**n))
+                .map(|n| n.to_string())
+                .collect()
+        },
         timing: Timing::from_values(timing),
         beliefs: Beliefs::from_values(beliefs),
         replanning: Replanning::from_values(replanning),
@@ -531,10 +533,16 @@ fn check(
     // A param of an extended file is a library entry: it may go unused.
     // One the plan's own file sets and nothing reads is most often a
     // misspelling, which would leave the base's value in play unsaid.
+    // A base with no roles of its own is all library.
     let last = ctx.files.len() - 1;
     let used = ctx.used.borrow();
     let read: Vec<&str> = used.iter().map(String::as_str).collect();
-    for name in plan.unused.iter().filter(|_| !plan.roles.is_empty()) {
+    let own = if plan.roles.is_empty() {
+        &[][..]
+    } else {
+        &plan.unused[..]
+    };
+    for name in own {
         if let Some(&at) = ctx.files[last].spans.params.get(name) {
             let hint = crate::suggest::nearest(name, &read)
                 .map(|n| format!(" (did you mean `{n}`?)"))

@@ -87,14 +87,22 @@ pub fn planned_app(
 /// A component of our defender's entity as the last update left it (its
 /// `Situation`, `DecisionClock`, planner `Memory`, ...).
 pub fn defender<C: bevy_ecs::component::Component + Clone>(app: &mut bevy_app::App) -> C {
+    ours(app, Address::Defender)
+}
+
+/// The same, of the robot of ours at `link`.
+pub fn ours<C: bevy_ecs::component::Component + Clone>(
+    app: &mut bevy_app::App,
+    link: Address,
+) -> C {
     use tractor_crab::world::Controlled;
     let world = app.world_mut();
     world
         .query::<(&Controlled, &C)>()
         .iter(world)
-        .find(|(c, _)| c.link == Address::Defender)
+        .find(|(c, _)| c.link == link)
         .map(|(_, x)| x.clone())
-        .unwrap_or_else(|| panic!("our defender has a {}", std::any::type_name::<C>()))
+        .unwrap_or_else(|| panic!("our {link} has a {}", std::any::type_name::<C>()))
 }
 
 /// A refereed match of `ours` against `plans/opponents/basic.ron` on pitch
