@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Command;
 
 use glam::DVec2;
-use tractor_crab::sim::game::{Match, MatchConfig, MatchStats};
+use tractor_crab::sim::game::{GoalSource, Match, MatchConfig, MatchStats};
 use tractor_crab::sim::referee::Call;
 use tractor_crab::world::{GameState, Side, Sides, Team, TeamColor};
 
@@ -105,6 +105,20 @@ fn an_own_goal_from_a_ball_already_going_in_is_counted_apart() {
     assert_eq!(m.stats.own_goals, [1, 0], "{:?}", m.stats);
     assert_eq!(m.stats.own_goals_by_defender, [1, 0]);
     assert_eq!(m.stats.own_goals_going_in, [1, 0]);
+    // The goal is kept whole too, for finding it in a recording.
+    let [goal] = &m.stats.goal_log[..] else {
+        panic!("{:?}", m.stats.goal_log)
+    };
+    assert_eq!(
+        (goal.scorer, goal.source, goal.last_touch, goal.going_in),
+        (
+            TeamColor::Yellow,
+            GoalSource::OwnGoal,
+            Some((TeamColor::Blue, plate)),
+            true
+        )
+    );
+    assert!(goal.t > 0.1 && goal.t < 0.9, "{}", goal.t);
     // The same ball, the defender out of its way: yellow's goal, and no
     // own goal at all.
     let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
@@ -116,6 +130,13 @@ fn an_own_goal_from_a_ball_already_going_in_is_counted_apart() {
     assert_eq!(m.stats.goals, [0, 1]);
     assert_eq!(m.stats.own_goals, [0, 0]);
     assert_eq!(m.stats.own_goals_going_in, [0, 0]);
+    let sources: Vec<_> = m
+        .stats
+        .goal_log
+        .iter()
+        .map(|g| (g.source, g.last_touch))
+        .collect();
+    assert_eq!(sources, [(GoalSource::Untouched, None)]);
 }
 
 #[test]

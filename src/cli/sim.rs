@@ -15,8 +15,11 @@ use crate::sim::camera::CameraMode;
 use crate::sim::game::{Match, MatchConfig, MatchStats};
 use crate::sim::params::SimParams;
 use crate::sim::referee::{Call, index, other};
-use crate::sim::summary::Summary;
+use crate::sim::summary::{Summary, own_goal_list};
 use crate::world::{Side, TeamColor};
+
+/// How many of our own goals `crab sim` lists under its table.
+const OWN_GOALS_LISTED: usize = 20;
 
 /// The flags of `crab --sim`.
 #[derive(Debug, Clone, Args)]
@@ -351,6 +354,10 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
         results.iter().map(|r| (r.stats.clone(), r.ours)).collect();
     let summary = Summary::of(&rows);
     print!("{}", summary.table(base.our_color));
+    let matches: Vec<_> = results.iter().map(|r| (r.seed, &r.stats, r.ours)).collect();
+    if let Some(list) = own_goal_list(&matches, base.world.defender_plate, OWN_GOALS_LISTED) {
+        print!("our own goals, for a recording's timeline:\n{list}");
+    }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&results)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;

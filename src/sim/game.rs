@@ -20,6 +20,7 @@ use super::params::SimParams;
 use super::physics::Physics;
 use super::referee::{Call, Referee, heading_into_goal, index, other};
 use super::robot::SimRobot;
+pub use super::stats::{GoalRecord, GoalSource, GoalSources, MatchStats};
 use crate::app::{MatchSetup, add_match_plugins};
 use crate::comms::faults::Faults;
 use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
@@ -98,50 +99,6 @@ pub struct TeamRun {
     pub color: TeamColor,
     /// The production control loop.
     pub app: App,
-}
-
-/// What a match has counted so far, per team (index by colour: blue 0,
-/// yellow 1).
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
-pub struct MatchStats {
-    /// Goals scored.
-    pub goals: [u32; 2],
-    /// Kicks that sent the ball off.
-    pub kicks: [u32; 2],
-    /// Of those, the kicks at the other team's goal: the ball's line, as
-    /// it left, met the goal mouth.
-    pub shots: [u32; 2],
-    /// Balls coming at the team's goal stopped or turned by its defender.
-    pub saves: [u32; 2],
-    /// Goals scored into the team's own goal (last touch theirs).
-    pub own_goals: [u32; 2],
-    /// Of those, the ones its defender touched last.
-    pub own_goals_by_defender: [u32; 2],
-    /// Of those, the ones already going in as the team's last touch
-    /// began (a shot or a push of the other team's, turned but not
-    /// stopped).
-    pub own_goals_going_in: [u32; 2],
-    /// What each team's goals came from.
-    pub sources: [GoalSources; 2],
-    /// Seconds the team last touched the ball.
-    pub possession_s: [f64; 2],
-    /// Wall-clock seconds spent in the team's control ticks.
-    pub control_s: [f64; 2],
-    /// Control ticks run.
-    pub ticks: u64,
-}
-
-/// What a team's goals came from, by the last touch before the ball went in.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
-pub struct GoalSources {
-    /// A kick of the scoring team.
-    pub shot: u32,
-    /// A scoring robot's touch that was not a kick (a push or a bounce).
-    pub deflection: u32,
-    /// The other team's touch: their own goal.
-    pub own_goal: u32,
-    /// Nobody touched the ball since it was put in play.
-    pub untouched: u32,
 }
 
 /// A match being played.
@@ -526,7 +483,7 @@ impl Match {
                 self.stats.goals[index(scorer)] += 1;
                 let conceding = self.referee.defender_of(into);
                 let source = &mut self.stats.sources[index(scorer)];
-                match self.last_touch {
+                let what = match self.last_touch {
                     Some(k) if self.plates[k].0 == conceding => {
                         source.own_goal += 1;
                         self.stats.own_goals[index(conceding)] += 1;
@@ -536,11 +493,28 @@ impl Match {
                         if self.last_going_in {
                             self.stats.own_goals_going_in[index(conceding)] += 1;
                         }
+                        GoalSource::OwnGoal
                     }
-                    Some(_) if self.last_kicked => source.shot += 1,
-                    Some(_) => source.deflection += 1,
-                    None => source.untouched += 1,
-                }
+                    Some(_) if self.last_kicked => {
+                        source.shot += 1;
+                        GoalSource::Shot
+                    }
+                    Some(_) => {
+                        source.deflection += 1;
+                        GoalSource::Deflection
+                    }
+                    None => {
+                        source.untouched += 1;
+                        GoalSource::Untouched
+                    }
+                };
+                self.stats.goal_log.push(GoalRecord {
+                    t: self.now(),
+                    scorer,
+                    source: what,
+                    last_touch: self.last_touch.map(|k| self.plates[k]),
+                    going_in: what == GoalSource::OwnGoal && self.last_going_in,
+                });
                 self.last_touch = None;
                 self.threat = None;
                 self.kickoff(conceding);

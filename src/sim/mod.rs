@@ -18,4 +18,5 @@ pub mod params;
 pub mod physics;
 pub mod referee;
 pub mod robot;
+pub mod stats;
 pub mod summary;

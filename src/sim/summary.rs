@@ -7,9 +7,9 @@
 
 use serde::Serialize;
 
-use super::game::{GoalSources, MatchStats};
 use super::referee::{index, other};
-use crate::world::TeamColor;
+use super::stats::{GoalSource, GoalSources, MatchStats};
+use crate::world::{PlateColor, TeamColor};
 
 /// z for a two-sided 95% interval.
 const Z95: f64 = 1.959_963_984_540_054;
@@ -182,6 +182,45 @@ impl Summary {
     }
 }
 
+/// Where our own goals were scored, for finding them in the matches'
+/// recordings: `seed 21 at 437.2 s (attacker)`, one a line, the first
+/// `most` of them, then how many more; `None` when there are none.
+/// `matches` are (seed, the match's figures, our colour).
+pub fn own_goal_list(
+    matches: &[(u64, &MatchStats, TeamColor)],
+    defender: PlateColor,
+    most: usize,
+) -> Option<String> {
+    let ours: Vec<String> = matches
+        .iter()
+        .flat_map(|&(seed, m, us)| {
+            m.goal_log
+                .iter()
+                .filter(move |g| g.source == GoalSource::OwnGoal && g.scorer != us)
+                .map(move |g| {
+                    let who = match g.last_touch {
+                        Some((_, plate)) if plate == defender => "defender",
+                        Some(_) => "attacker",
+                        None => "nobody",
+                    };
+                    let going = if g.going_in { ", going in already" } else { "" };
+                    format!("seed {seed} at {:.1} s ({who}{going})", g.t)
+                })
+        })
+        .collect();
+    if ours.is_empty() {
+        return None;
+    }
+    let mut text: String = ours.iter().take(most).map(|l| format!("  {l}\n")).collect();
+    if ours.len() > most {
+        text += &format!(
+            "  ... and {} more (--json lists every goal)\n",
+            ours.len() - most
+        );
+    }
+    Some(text)
+}
+
 fn add(to: &mut GoalSources, g: GoalSources) {
     to.shot += g.shot;
     to.deflection += g.deflection;
@@ -228,6 +267,64 @@ mod tests {
             "{lo} {hi}"
         );
         assert_eq!(wilson(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn our_own_goals_are_listed_by_seed_and_time() {
+        use super::super::stats::GoalRecord;
+        let goal = |t, scorer, source, last_touch, going_in| GoalRecord {
+            t,
+            scorer,
+            source,
+            last_touch,
+            going_in,
+        };
+        let (b, y) = (TeamColor::Blue, TeamColor::Yellow);
+        let m = MatchStats {
+            goal_log: vec![
+                goal(
+                    12.0,
+                    b,
+                    GoalSource::Shot,
+                    Some((b, PlateColor::Pink)),
+                    false,
+                ),
+                goal(
+                    80.25,
+                    y,
+                    GoalSource::OwnGoal,
+                    Some((b, PlateColor::Green)),
+                    true,
+                ),
+                // Their own goal counts for us: not listed.
+                goal(
+                    90.0,
+                    b,
+                    GoalSource::OwnGoal,
+                    Some((y, PlateColor::Green)),
+                    false,
+                ),
+                goal(
+                    400.0,
+                    y,
+                    GoalSource::OwnGoal,
+                    Some((b, PlateColor::Pink)),
+                    false,
+                ),
+            ],
+            ..MatchStats::default()
+        };
+        let text = own_goal_list(&[(7, &m, b)], PlateColor::Green, 5).expect("two");
+        assert_eq!(
+            text,
+            "  seed 7 at 80.2 s (defender, going in already)\n  seed 7 at 400.0 s (attacker)\n"
+        );
+        let short = own_goal_list(&[(7, &m, b), (8, &m, b)], PlateColor::Green, 3).unwrap();
+        assert!(short.ends_with("  seed 8 at 80.2 s (defender, going in already)\n  ... and 1 more (--json lists every goal)\n"), "{short}");
+        // From yellow's side the one own goal is blue's (at 90 s).
+        let yellow = own_goal_list(&[(7, &m, y)], PlateColor::Green, 5).unwrap();
+        assert_eq!(yellow, "  seed 7 at 90.0 s (defender)\n");
+        assert_eq!(own_goal_list(&[], PlateColor::Green, 5), None);
     }
 
     #[test]

@@ -1,0 +1,86 @@
+//! What a simulated match counts: goals and what each came from, kicks, shots, saves and possession.
+//!
+//! [`super::game::Match`] counts as it plays; [`super::summary`] folds
+//! many matches' counts into one row. Each goal is also kept whole
+//! ([`GoalRecord`]: its time, the team credited, the last touch), so an
+//! own goal can be found in a match's recording by its time.
+
+use serde::Serialize;
+
+use crate::world::{PlateColor, TeamColor};
+
+/// What a match has counted so far, per team (index by colour: blue 0,
+/// yellow 1).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct MatchStats {
+    /// Goals scored.
+    pub goals: [u32; 2],
+    /// Kicks that sent the ball off.
+    pub kicks: [u32; 2],
+    /// Of those, the kicks at the other team's goal: the ball's line, as
+    /// it left, met the goal mouth.
+    pub shots: [u32; 2],
+    /// Balls coming at the team's goal stopped or turned by its defender.
+    pub saves: [u32; 2],
+    /// Goals scored into the team's own goal (last touch theirs).
+    pub own_goals: [u32; 2],
+    /// Of those, the ones its defender touched last.
+    pub own_goals_by_defender: [u32; 2],
+    /// Of those, the ones already going in as the team's last touch
+    /// began (a shot or a push of the other team's, turned but not
+    /// stopped).
+    pub own_goals_going_in: [u32; 2],
+    /// What each team's goals came from.
+    pub sources: [GoalSources; 2],
+    /// Every goal in the order scored: when, by whom, from what.
+    pub goal_log: Vec<GoalRecord>,
+    /// Seconds the team last touched the ball.
+    pub possession_s: [f64; 2],
+    /// Wall-clock seconds spent in the team's control ticks.
+    pub control_s: [f64; 2],
+    /// Control ticks run.
+    pub ticks: u64,
+}
+
+/// What a team's goals came from, by the last touch before the ball went in.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct GoalSources {
+    /// A kick of the scoring team.
+    pub shot: u32,
+    /// A scoring robot's touch that was not a kick (a push or a bounce).
+    pub deflection: u32,
+    /// The other team's touch: their own goal.
+    pub own_goal: u32,
+    /// Nobody touched the ball since it was put in play.
+    pub untouched: u32,
+}
+
+/// What one goal came from, by the last touch before the ball went in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalSource {
+    /// A kick of the scoring team.
+    Shot,
+    /// A scoring robot's touch that was not a kick.
+    Deflection,
+    /// The conceding team's touch.
+    OwnGoal,
+    /// Nobody touched the ball since it was put in play.
+    Untouched,
+}
+
+/// One goal, as the simulator saw it go in.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GoalRecord {
+    /// Match time, s (the clock of `crab replay` and a recording's ticks).
+    pub t: f64,
+    /// The team credited.
+    pub scorer: TeamColor,
+    /// What it came from.
+    pub source: GoalSource,
+    /// The robot that touched the ball last, by team and plate.
+    pub last_touch: Option<(TeamColor, PlateColor)>,
+    /// For an own goal: whether the ball was already going in as that
+    /// last touch began.
+    pub going_in: bool,
+}
