@@ -29,6 +29,7 @@ pub mod keyed;
 pub mod logic;
 pub mod outline;
 pub mod params;
+pub mod path;
 pub mod plugin;
 pub mod reload;
 pub mod replan;
