@@ -43,7 +43,7 @@ use glam::DVec2;
 
 pub use super::geometry::distance_to_segment;
 use super::params::Replanning;
-pub use super::path::{Path, turned_to, works_grabbers};
+use super::path::{Path, turned_to, works_grabbers};
 use super::situation::Situation;
 use crate::protocol::Instruction;
 

@@ -290,7 +290,7 @@ mod tests {
                     false,
                 ),
                 goal(
-                    80.25,
+                    80.34,
                     y,
                     GoalSource::OwnGoal,
                     Some((b, PlateColor::Green)),
@@ -317,10 +317,10 @@ mod tests {
         let text = own_goal_list(&[(7, &m, b)], PlateColor::Green, 5).expect("two");
         assert_eq!(
             text,
-            "  seed 7 at 80.2 s (defender, going in already)\n  seed 7 at 400.0 s (attacker)\n"
+            "  seed 7 at 80.3 s (defender, going in already)\n  seed 7 at 400.0 s (attacker)\n"
         );
         let short = own_goal_list(&[(7, &m, b), (8, &m, b)], PlateColor::Green, 3).unwrap();
-        assert!(short.ends_with("  seed 8 at 80.2 s (defender, going in already)\n  ... and 1 more (--json lists every goal)\n"), "{short}");
+        assert!(short.ends_with("  seed 8 at 80.3 s (defender, going in already)\n  ... and 1 more (--json lists every goal)\n"), "{short}");
         // From yellow's side the one own goal is blue's (at 90 s).
         let yellow = own_goal_list(&[(7, &m, y)], PlateColor::Green, 5).unwrap();
         assert_eq!(yellow, "  seed 7 at 90.0 s (defender)\n");
