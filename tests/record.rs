@@ -75,7 +75,8 @@ fn record_sim(dir: &Path, minutes: &str, extra: &[&str]) -> PathBuf {
 #[test]
 fn a_recorded_match_has_every_channel_the_plan_and_the_result() {
     let dir = scratch("channels");
-    let file = record_sim(&dir, "0.5", &[]);
+    // A minute: seed 3 scores once in it.
+    let file = record_sim(&dir, "1", &[]);
     let (topics, whole) = read(&file);
     assert!(whole, "a finished file reads to its end");
     for t in [
@@ -127,6 +128,20 @@ fn a_recorded_match_has_every_channel_the_plan_and_the_result() {
         }
         if m.name == "result" {
             assert!(m.metadata.contains_key("goals_for"));
+            // Each goal a line, with its time and the last touch.
+            let goals = &m.metadata["goals"];
+            let scored: u32 = ["goals_for", "goals_against"]
+                .iter()
+                .map(|k| m.metadata[*k].parse::<u32>().unwrap())
+                .sum();
+            assert!(scored >= 1, "{:?}", m.metadata);
+            assert_eq!(goals.lines().count(), scored as usize, "{goals}");
+            assert!(
+                goals
+                    .lines()
+                    .all(|l| l.contains(" s ") && l.contains("last touch")),
+                "{goals}"
+            );
         }
     }
     assert_eq!(names, ["crab", "plan", "result"]);

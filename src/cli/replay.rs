@@ -149,6 +149,10 @@ pub fn run(args: &ReplayArgs) -> Result<ExitCode> {
             get("goals_against"),
             get("own_goals")
         );
+        // Each goal with its time, to seek to in a viewer.
+        for line in i.result.get("goals").into_iter().flat_map(|g| g.lines()) {
+            println!("goal     {line}");
+        }
     }
     for (topic, n) in &i.channels {
         println!("{topic:<14} {n:>8} messages");

@@ -279,7 +279,13 @@ impl Match {
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
-        .chain([("seconds".to_string(), format!("{:.2}", self.now()))])
+        .chain([
+            ("seconds".to_string(), format!("{:.2}", self.now())),
+            (
+                "goals".to_string(),
+                super::stats::goal_lines(&self.stats.goal_log),
+            ),
+        ])
         .collect();
         crate::record::plugin::finish(&mut self.teams[0].app, result)
     }

@@ -84,3 +84,77 @@ pub struct GoalRecord {
     /// last touch began.
     pub going_in: bool,
 }
+
+impl GoalSource {
+    /// Its name in the report: `shot`, `deflection`, `own goal`, `untouched`.
+    pub fn name(self) -> &'static str {
+        match self {
+            GoalSource::Shot => "shot",
+            GoalSource::Deflection => "deflection",
+            GoalSource::OwnGoal => "own goal",
+            GoalSource::Untouched => "untouched",
+        }
+    }
+}
+
+/// `goals` as one line each: `437.2 s yellow, own goal (last touch blue
+/// pink, going in already)`, the form a recording's `result` metadata
+/// keeps them in (`crab replay --info` prints it).
+pub fn goal_lines(goals: &[GoalRecord]) -> String {
+    let lower = |c: &dyn std::fmt::Debug| format!("{c:?}").to_lowercase();
+    goals
+        .iter()
+        .map(|g| {
+            let touch = match g.last_touch {
+                Some((team, plate)) => format!(" (last touch {} {}", lower(&team), lower(&plate)),
+                None => " (nobody touched it".to_string(),
+            };
+            let going = if g.going_in { ", going in already" } else { "" };
+            format!(
+                "{:.1} s {}, {}{touch}{going})\n",
+                g.t,
+                lower(&g.scorer),
+                g.source.name()
+            )
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goals_read_one_a_line() {
+        let goals = [
+            GoalRecord {
+                t: 22.06,
+                scorer: TeamColor::Blue,
+                source: GoalSource::Shot,
+                last_touch: Some((TeamColor::Blue, PlateColor::Pink)),
+                going_in: false,
+            },
+            GoalRecord {
+                t: 437.2,
+                scorer: TeamColor::Yellow,
+                source: GoalSource::OwnGoal,
+                last_touch: Some((TeamColor::Blue, PlateColor::Green)),
+                going_in: true,
+            },
+            GoalRecord {
+                t: 500.0,
+                scorer: TeamColor::Yellow,
+                source: GoalSource::Untouched,
+                last_touch: None,
+                going_in: false,
+            },
+        ];
+        assert_eq!(
+            goal_lines(&goals),
+            "22.1 s blue, shot (last touch blue pink)\n\
+             437.2 s yellow, own goal (last touch blue green, going in already)\n\
+             500.0 s yellow, untouched (nobody touched it)\n"
+        );
+        assert_eq!(goal_lines(&[]), "");
+    }
+}
