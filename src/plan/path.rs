@@ -1,6 +1,6 @@
 //! The path a decision's instructions trace by the firmware's own dead reckoning, and what else a packet says: a turn alone, a grab.
 //!
-//! Replanning ([`super::replan`]) compares the robot with this path each
+//! Replanning (`replan.rs`) compares the robot with this path each
 //! tick: the firmware counts a turn stopped short against a wall as done,
 //! and the move after it goes off at a slant, so a robot far off the path
 //! its packet traces has departed from what its decision assumed. The
@@ -90,7 +90,7 @@ pub fn turned_to(path: &Path, instructions: &[Instruction]) -> Option<f64> {
 }
 
 /// Whether `instructions` close the grabbers, or do nothing but open them:
-/// what [`super::replan::Assumed::grabbing`] means.
+/// what a decision's `Assumed::grabbing` (in `replan.rs`) means.
 pub fn works_grabbers(instructions: &[Instruction]) -> bool {
     instructions.contains(&Instruction::GrabberClose) || instructions == [Instruction::GrabberOpen]
 }

@@ -1,6 +1,6 @@
 //! What a simulated match counts: goals and what each came from, kicks, shots, saves and possession.
 //!
-//! [`super::game::Match`] counts as it plays; [`super::summary`] folds
+//! A `Match` (game.rs) counts as it plays; `Summary` (summary.rs) folds
 //! many matches' counts into one row. Each goal is also kept whole
 //! ([`GoalRecord`]: its time, the team credited, the last touch), so an
 //! own goal can be found in a match's recording by its time.
