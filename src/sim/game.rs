@@ -486,41 +486,23 @@ impl Match {
     fn after(&mut self, call: Call) {
         match call {
             Call::Goal { scorer, into } => {
-                self.stats.goals[index(scorer)] += 1;
                 let conceding = self.referee.defender_of(into);
-                let source = &mut self.stats.sources[index(scorer)];
-                let what = match self.last_touch {
-                    Some(k) if self.plates[k].0 == conceding => {
-                        source.own_goal += 1;
-                        self.stats.own_goals[index(conceding)] += 1;
-                        if self.plates[k].1 == self.defender_plate {
-                            self.stats.own_goals_by_defender[index(conceding)] += 1;
-                        }
-                        if self.last_going_in {
-                            self.stats.own_goals_going_in[index(conceding)] += 1;
-                        }
-                        GoalSource::OwnGoal
-                    }
-                    Some(_) if self.last_kicked => {
-                        source.shot += 1;
-                        GoalSource::Shot
-                    }
-                    Some(_) => {
-                        source.deflection += 1;
-                        GoalSource::Deflection
-                    }
-                    None => {
-                        source.untouched += 1;
-                        GoalSource::Untouched
-                    }
+                let source = match self.last_touch {
+                    Some(k) if self.plates[k].0 == conceding => GoalSource::OwnGoal,
+                    Some(_) if self.last_kicked => GoalSource::Shot,
+                    Some(_) => GoalSource::Deflection,
+                    None => GoalSource::Untouched,
                 };
-                self.stats.goal_log.push(GoalRecord {
+                let last_touch = self.last_touch.map(|k| self.plates[k]);
+                let goal = GoalRecord {
                     t: self.now(),
                     scorer,
-                    source: what,
-                    last_touch: self.last_touch.map(|k| self.plates[k]),
-                    going_in: what == GoalSource::OwnGoal && self.last_going_in,
-                });
+                    source,
+                    last_touch,
+                    going_in: source == GoalSource::OwnGoal && self.last_going_in,
+                };
+                let by_defender = last_touch.is_some_and(|(_, p)| p == self.defender_plate);
+                self.stats.count_goal(goal, conceding, by_defender);
                 self.last_touch = None;
                 self.threat = None;
                 self.kickoff(conceding);

@@ -7,6 +7,7 @@
 
 use serde::Serialize;
 
+use super::referee::index;
 use crate::world::{PlateColor, TeamColor};
 
 /// What a match has counted so far, per team (index by colour: blue 0,
@@ -83,6 +84,36 @@ pub struct GoalRecord {
     /// For an own goal: whether the ball was already going in as that
     /// last touch began.
     pub going_in: bool,
+}
+
+impl MatchStats {
+    /// Count `goal`, scored into `conceding`'s goal: the scorer's goals
+    /// and their sources, and for an own goal the conceding team's own
+    /// goals (`by_defender`: its defender touched the ball last); the goal
+    /// itself goes on the log.
+    pub fn count_goal(&mut self, goal: GoalRecord, conceding: TeamColor, by_defender: bool) {
+        let (s, c) = (index(goal.scorer), index(conceding));
+        self.goals[s] += 1;
+        self.sources[s].count(goal.source);
+        if goal.source == GoalSource::OwnGoal {
+            self.own_goals[c] += 1;
+            self.own_goals_by_defender[c] += u32::from(by_defender);
+            self.own_goals_going_in[c] += u32::from(goal.going_in);
+        }
+        self.goal_log.push(goal);
+    }
+}
+
+impl GoalSources {
+    /// One more goal from `source`.
+    pub fn count(&mut self, source: GoalSource) {
+        match source {
+            GoalSource::Shot => self.shot += 1,
+            GoalSource::Deflection => self.deflection += 1,
+            GoalSource::OwnGoal => self.own_goal += 1,
+            GoalSource::Untouched => self.untouched += 1,
+        }
+    }
 }
 
 impl GoalSource {
