@@ -119,6 +119,8 @@ fn an_own_goal_from_a_ball_already_going_in_is_counted_apart() {
         )
     );
     assert!(goal.t > 0.1 && goal.t < 0.9, "{}", goal.t);
+    // Going in already, it was not turned at our goal by the touch.
+    assert_eq!(m.stats.goalward_touches, []);
     // The same ball, the defender out of its way: yellow's goal, and no
     // own goal at all.
     let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
@@ -137,6 +139,48 @@ fn an_own_goal_from_a_ball_already_going_in_is_counted_apart() {
         .map(|g| (g.source, g.last_touch))
         .collect();
     assert_eq!(sources, [(GoalSource::Untouched, None)]);
+}
+
+#[test]
+fn a_touch_that_turns_the_ball_at_our_goal_is_kept_with_the_robots_action() {
+    let mut m = Match::new(config(3, "plans/game.ron")).unwrap();
+    // Past the first decisions, so each robot has a goal and an action.
+    run(&mut m, 4.5);
+    // A ball rolling out of our goal mouth meets our defender standing in
+    // its way and bounces back towards our goal.
+    let l = m.pitch().spec.length / 2.0;
+    let plate = tractor_crab::world::WorldParams::default().defender_plate;
+    let defender = m.slot(TeamColor::Blue, plate);
+    m.physics
+        .place_robot(defender, DVec2::new(-l + 700.0, 0.0), FRAC_PI_2);
+    m.place_ball(DVec2::new(-l + 450.0, 0.0), DVec2::new(1500.0, 0.0));
+    let calls = run(&mut m, 3.0);
+    let ours: Vec<_> = m
+        .stats
+        .goalward_touches
+        .iter()
+        .filter(|t| t.team == TeamColor::Blue)
+        .collect();
+    let [touch] = ours[..] else {
+        panic!("{:?}", m.stats.goalward_touches)
+    };
+    assert_eq!(touch.role, "defender");
+    assert!(touch.t > 4.5 && touch.t < 5.0, "{}", touch.t);
+    assert!(touch.speed >= 60.0, "{}", touch.speed);
+    // The goal and action its last decision chose, from game.ron.
+    let vocabulary = tractor_crab::plan::actions::built_in_vocabulary();
+    assert!(vocabulary.find(&touch.action).is_some(), "{touch:?}");
+    assert!(touch.goal != "-", "{touch:?}");
+    // The ball goes in (an own goal), and the touch is marked for it.
+    assert!(
+        calls.contains(&Call::Goal {
+            scorer: TeamColor::Yellow,
+            into: Side::Left,
+        }),
+        "{calls:?}"
+    );
+    assert_eq!(m.stats.own_goals, [1, 0]);
+    assert!(touch.own_goal, "{touch:?}");
 }
 
 #[test]

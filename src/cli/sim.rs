@@ -16,6 +16,7 @@ use crate::sim::game::{Match, MatchConfig, MatchStats};
 use crate::sim::params::SimParams;
 use crate::sim::referee::{Call, index, other};
 use crate::sim::summary::{Summary, own_goal_list};
+use crate::sim::touches::{NEAR_GOAL, goalward_table};
 use crate::world::{Side, TeamColor};
 
 /// How many of our own goals `crab sim` lists under its table.
@@ -357,6 +358,16 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
     let matches: Vec<_> = results.iter().map(|r| (r.seed, &r.stats, r.ours)).collect();
     if let Some(list) = own_goal_list(&matches, base.world.defender_plate, OWN_GOALS_LISTED) {
         print!("our own goals, for a recording's timeline:\n{list}");
+    }
+    let touches: Vec<_> = results
+        .iter()
+        .map(|r| (r.stats.goalward_touches.as_slice(), r.ours))
+        .collect();
+    if let Some(table) = goalward_table(&touches) {
+        print!(
+            "our touches that turned the ball into our goal mouth's line, within {:.0} mm of it:\n  {:<9} {:<10} {:<22} {:>5} {:>5}\n{table}",
+            NEAR_GOAL, "robot", "goal", "action", "times", "own goal within 4 s"
+        );
     }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&results)?;

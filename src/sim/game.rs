@@ -15,22 +15,21 @@ use std::time::Duration;
 use bevy_app::App;
 use glam::DVec2;
 
-use super::camera::{Camera, CameraMode, Seen};
-use super::params::SimParams;
+use super::camera::{Camera, Seen};
+pub use super::config::MatchConfig;
 use super::physics::Physics;
 use super::referee::{Call, Referee, heading_into_goal, index, other};
 use super::robot::SimRobot;
 pub use super::stats::{GoalRecord, GoalSource, GoalSources, MatchStats};
+use super::touches::{GoalwardTouch, Step, TouchWatch};
 use crate::app::{MatchSetup, add_match_plugins};
 use crate::comms::faults::Faults;
 use crate::comms::{ChannelEndpoint, Link, LinkConfig, Radio, Radios};
-use crate::plan::Plan;
 use crate::plan::reload::ActivePlan;
 use crate::protocol::Address;
 use crate::schedule::headless_app;
 use crate::world::{
     GameState, Pitch, PlateColor, SetGameState, Side, StateSource, SwitchSides, Team, TeamColor,
-    WorldParams,
 };
 
 /// Physics step, ms.
@@ -40,58 +39,6 @@ pub const PHYSICS_MS: u32 = 5;
 /// that both teams have seen the ball on its spot before the restart
 /// begins (a restart ends when the ball moves).
 pub const PLACEMENT_S: f64 = 1.0;
-
-/// What a match is played with.
-#[derive(Clone)]
-pub struct MatchConfig {
-    /// The pitch.
-    pub pitch: Pitch,
-    /// World-model parameters of both teams.
-    pub world: WorldParams,
-    /// The simulator's figures.
-    pub sim: SimParams,
-    /// Our plan.
-    pub ours: Plan,
-    /// Our plan's file, watched for hot reload (none: the plan is fixed,
-    /// as in headless matches, which must replay exactly).
-    pub ours_path: Option<std::path::PathBuf>,
-    /// The opponents' plan.
-    pub theirs: Plan,
-    /// Our colour.
-    pub our_color: TeamColor,
-    /// The side of our goal at kickoff.
-    pub our_goal: Side,
-    /// Everything random draws from this.
-    pub seed: u64,
-    /// What the camera hands over.
-    pub camera: CameraMode,
-    /// Which robot slots play (blue green, blue pink, yellow green, yellow
-    /// pink); the others stand off the pitch, unseen.
-    pub playing: [bool; 4],
-    /// Whether the referee runs the match (drills score for themselves).
-    pub refereed: bool,
-}
-
-impl MatchConfig {
-    /// A refereed 2v2 match in `detections` mode, seed 1, blue defending
-    /// the left goal.
-    pub fn new(pitch: Pitch, world: WorldParams, sim: SimParams, ours: Plan, theirs: Plan) -> Self {
-        MatchConfig {
-            pitch,
-            world,
-            sim,
-            ours,
-            ours_path: None,
-            theirs,
-            our_color: TeamColor::Blue,
-            our_goal: Side::Left,
-            seed: 1,
-            camera: CameraMode::Detections,
-            playing: [true; 4],
-            refereed: true,
-        }
-    }
-}
 
 /// One team's control app and its robots.
 pub struct TeamRun {
@@ -133,6 +80,8 @@ pub struct Match {
     pending_kickoff: Option<(u64, TeamColor)>,
     /// A ball coming at the goal on this side, and whether it was saved.
     threat: Option<(Side, bool)>,
+    /// Touches that turn the ball at the toucher's own goal.
+    touch_watch: TouchWatch,
 }
 
 /// The robot slots: each team's green then pink plate.
@@ -254,6 +203,7 @@ impl Match {
             kicks_seen: [0; 4],
             pending_kickoff: None,
             threat: None,
+            touch_watch: TouchWatch::default(),
         };
         m.kickoff(TeamColor::Blue);
         Ok(m)
@@ -465,6 +415,11 @@ impl Match {
                 self.last_touch = Some(k);
             }
         }
+        self.watch_goalward(Step {
+            t: self.now(),
+            at: ball,
+            vel,
+        });
         // A ball moving fast at a goal mouth is a threat until it stops or turns.
         let held = self.physics.robots().iter().any(|r| r.holds);
         let coming = if held {
@@ -480,6 +435,31 @@ impl Match {
         };
         if let Some(k) = self.last_touch {
             self.stats.possession_s[index(self.plates[k].0)] += dt;
+        }
+    }
+
+    /// Keep each touch of this step that turned the ball at the
+    /// toucher's own goal, with what the toucher was doing (touches.rs).
+    fn watch_goalward(&mut self, step: Step) {
+        let reach = self.physics.touch_reach();
+        let (l, left) = (
+            self.pitch.spec.length / 2.0,
+            self.referee.defender_of(Side::Left),
+        );
+        let turned = self.touch_watch.watch(
+            step,
+            self.pitch.spec.goal_mouth / 2.0,
+            |k| if self.plates[k].0 == left { -l } else { l },
+            // A ball held (and turned with the robot) is not pushed.
+            |k| self.physics.pushes(self.robots[k].body, reach),
+        );
+        for k in turned {
+            let (team, plate) = self.plates[k];
+            if let Some(run) = self.teams.iter_mut().find(|t| t.color == team) {
+                let defender = plate == self.defender_plate;
+                let touch = GoalwardTouch::of(step, team, defender, &mut run.app);
+                self.stats.goalward_touches.push(touch);
+            }
         }
     }
 

@@ -270,6 +270,12 @@ impl Physics {
         ) + r
     }
 
+    /// Whether robot `i` touches the ball without holding it (a push, a
+    /// kick), by `touches`.
+    pub fn pushes(&self, i: usize, reach: DVec2) -> bool {
+        !self.robots[i].holds && self.touches(i, reach)
+    }
+
     /// Whether the ball touches robot `i`: its chassis grown by `reach`,
     /// either grabber arm in contact with it in the last step, or the ball
     /// held between the arms.

@@ -8,6 +8,7 @@
 use serde::Serialize;
 
 use super::referee::index;
+use super::touches::{GoalwardTouch, mark_followed};
 use crate::world::{PlateColor, TeamColor};
 
 /// What a match has counted so far, per team (index by colour: blue 0,
@@ -35,6 +36,9 @@ pub struct MatchStats {
     pub sources: [GoalSources; 2],
     /// Every goal in the order scored: when, by whom, from what.
     pub goal_log: Vec<GoalRecord>,
+    /// Every touch that turned the ball onto a line into the toucher's
+    /// own goal, near it, in the order they came (touches.rs).
+    pub goalward_touches: Vec<GoalwardTouch>,
     /// Seconds the team last touched the ball.
     pub possession_s: [f64; 2],
     /// Wall-clock seconds spent in the team's control ticks.
@@ -99,6 +103,7 @@ impl MatchStats {
             self.own_goals[c] += 1;
             self.own_goals_by_defender[c] += u32::from(by_defender);
             self.own_goals_going_in[c] += u32::from(goal.going_in);
+            mark_followed(&mut self.goalward_touches, conceding, goal.t);
         }
         self.goal_log.push(goal);
     }
