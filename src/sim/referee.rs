@@ -80,9 +80,17 @@ pub fn heading_into_goal(at: DVec2, vel: DVec2, half_length: f64, half_mouth: f6
     } else {
         (Side::Right, half_length)
     };
+    crossing(at, vel, goal_x)
+        .filter(|y| y.abs() < half_mouth)
+        .map(|_| side)
+}
+
+/// Where the line of a ball at `at` moving at `vel` (mm, mm/s) meets the
+/// end line at `goal_x`, ahead of it; `None` when it moves away from that
+/// line or along it.
+pub fn crossing(at: DVec2, vel: DVec2, goal_x: f64) -> Option<f64> {
     let t = (goal_x - at.x) / vel.x;
-    let y = at.y + vel.y * t;
-    (t > 0.0 && y.abs() < half_mouth).then_some(side)
+    (t > 0.0 && t.is_finite()).then_some(at.y + vel.y * t)
 }
 
 impl Referee {

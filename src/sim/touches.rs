@@ -14,6 +14,8 @@ use bevy_app::App;
 use glam::DVec2;
 use serde::Serialize;
 
+use super::referee::crossing;
+
 use crate::plan::decision::LastDecision;
 use crate::protocol::Address;
 use crate::world::{Controlled, TeamColor};
@@ -57,12 +59,8 @@ pub struct GoalwardTouch {
 /// either side of the centre line: moving at least [`MOVING`], towards
 /// it, and crossing it within the mouth (or [`POST_MARGIN`] outside).
 pub fn into_mouth(at: DVec2, vel: DVec2, goal_x: f64, half_mouth: f64) -> bool {
-    let towards = (goal_x - at.x) * vel.x > 0.0;
-    if vel.length() < MOVING || !towards {
-        return false;
-    }
-    let y = at.y + vel.y * (goal_x - at.x) / vel.x;
-    y.abs() < half_mouth + POST_MARGIN
+    vel.length() >= MOVING
+        && crossing(at, vel, goal_x).is_some_and(|y| y.abs() < half_mouth + POST_MARGIN)
 }
 
 /// What [`TouchWatch::watch`] needs of the step just taken.
