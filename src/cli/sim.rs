@@ -365,8 +365,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode> {
         .collect();
     if let Some(table) = goalward_table(&touches) {
         print!(
-            "our touches that turned the ball into our goal mouth's line, within {:.0} mm of it:\n  {:<9} {:<10} {:<22} {:>5} {:>5}\n{table}",
-            NEAR_GOAL, "robot", "goal", "action", "times", "own goal within 4 s"
+            "our touches that turned the ball into our goal mouth's line, within {NEAR_GOAL:.0} mm of it:\n{table}"
         );
     }
     if let Some(path) = &args.json {

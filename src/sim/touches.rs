@@ -10,6 +10,8 @@
 //! chose (read from its team's control app), and a goal into the team's
 //! own goal within [`FOLLOWED_S`] marks the touches before it.
 
+use std::collections::BTreeMap;
+
 use bevy_app::App;
 use glam::DVec2;
 use serde::Serialize;
@@ -171,32 +173,35 @@ pub fn mark_followed(touches: &mut [GoalwardTouch], team: TeamColor, t: f64) {
 }
 
 /// Our touches of `matches` (each match's touches and our colour) by
-/// role, goal and action: how many, and how many an own goal followed,
-/// those first; `None` when there are none.
+/// role, goal and action under a header line: how many, and how many an
+/// own goal followed, those first; `None` when there are none.
 pub fn goalward_table(matches: &[(&[GoalwardTouch], TeamColor)]) -> Option<String> {
-    let mut rows: Vec<((&str, &str, &str), u32, u32)> = Vec::new();
+    let mut rows: BTreeMap<(&str, &str, &str), (u32, u32)> = BTreeMap::new();
     for (touches, us) in matches {
         for t in touches.iter().filter(|t| t.team == *us) {
-            let key = (t.role, t.goal.as_str(), t.action.as_str());
-            match rows.iter_mut().find(|r| r.0 == key) {
-                Some(row) => {
-                    row.1 += 1;
-                    row.2 += u32::from(t.own_goal);
-                }
-                None => rows.push((key, 1, u32::from(t.own_goal))),
-            }
+            let row = rows
+                .entry((t.role, t.goal.as_str(), t.action.as_str()))
+                .or_default();
+            row.0 += 1;
+            row.1 += u32::from(t.own_goal);
         }
     }
     if rows.is_empty() {
         return None;
     }
-    rows.sort_by(|a, b| (b.2, b.1).cmp(&(a.2, a.1)).then(a.0.cmp(&b.0)));
+    let mut rows: Vec<_> = rows.into_iter().collect();
+    // Most followed first, then most touches; ties by name (the map's order).
+    rows.sort_by_key(|&(_, (n, followed))| std::cmp::Reverse((followed, n)));
+    let header = format!(
+        "  {:<9} {:<10} {:<22} {:>5} own goal within {FOLLOWED_S} s\n",
+        "robot", "goal", "action", "times"
+    );
     Some(
         rows.iter()
-            .map(|((role, goal, action), n, followed)| {
+            .map(|((role, goal, action), (n, followed))| {
                 format!("  {role:<9} {goal:<10} {action:<22} {n:>5} {followed:>5}\n")
             })
-            .collect(),
+            .fold(header, |text, row| text + &row),
     )
 }
 
@@ -281,6 +286,7 @@ mod tests {
         let table = goalward_table(&[(&list, TeamColor::Blue)]).unwrap();
         let lines: Vec<Vec<&str>> = table
             .lines()
+            .skip(1)
             .map(|l| l.split_whitespace().collect())
             .collect();
         assert_eq!(
@@ -294,9 +300,11 @@ mod tests {
             goalward_table(&[(&list, TeamColor::Yellow)])
                 .unwrap()
                 .lines()
+                .skip(1)
                 .count(),
             1
         );
+        assert!(table.starts_with("  robot "), "{table}");
         assert_eq!(goalward_table(&[(&[], TeamColor::Blue)]), None);
     }
 }
