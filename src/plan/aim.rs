@@ -13,7 +13,7 @@
 //! centre. A keeper facing the ball holds its open arms out to about
 //! 250 mm either side, so shots judged open ran into them: of 777 shots at
 //! their goal in 100 matches against `basic.ron`, 155 went in and 442
-//! were stopped by the keeper (docs/play.md).
+//! were stopped by the keeper (docs/play-history.md).
 
 use glam::DVec2;
 

@@ -8,7 +8,7 @@
 //! judged against the chassis alone ran into a keeper's arms. Of 690
 //! shots at their goal from within 1.3 m in 100 matches against
 //! `basic.ron`, 531 were stopped by a robot, and judged against this
-//! outline at the kick, 491 of those had no clear line (docs/play.md,
+//! outline at the kick, 491 of those had no clear line (docs/play-history.md,
 //! issue 15's sixteenth pass).
 //!
 //! The camera sees plates, not arms, so another team's robot counts with

@@ -5,7 +5,7 @@
 //! and a ball in its way is batted off along the arm's motion, at up to
 //! 1.5 m/s in the simulator. Near our goal that is an own goal waiting to
 //! happen: of 33 own goals in 100 matches against `basic.ron`, six were a
-//! robot turning beside a loose ball in our goal mouth (docs/play.md).
+//! robot turning beside a loose ball in our goal mouth (docs/play-history.md).
 //!
 //! A turn either way sweeps the same ball, but bats it in opposite
 //! directions. So before a decision's instructions are recorded and sent,

@@ -25,7 +25,7 @@
 //! The end lines stay open because the goal mouths open there, and the
 //! goal side of a ball at our goal, where our robots clear it from, is on
 //! the line. With them closed too, 100 matches against `basic.ron`
-//! conceded 60 goals instead of 40 (docs/play.md). Beside a mouth the end
+//! conceded 60 goals instead of 40 (docs/play-history.md). Beside a mouth the end
 //! wall stops a robot 100 mm short of the line, and its wheels slip out
 //! the rest of the move.
 //!

@@ -15,8 +15,8 @@ use crate::world::geometry::wrap_angle;
 /// robot turning with the ball near a wall or beside an opponent is often
 /// stopped short while its wheels slip, so the encoders call the turn
 /// done: of 78 shots in ten matches against `basic.ron` sent that way, 41
-/// left more than 10 degrees off their aim (docs/play.md, the eighth
-/// pass). A turn under 4 degrees
+/// left more than 10 degrees off their aim (docs/play-history.md, the
+/// eighth pass). A turn under 4 degrees
 /// (`SMALLEST_TURN` of the actions' motion) is left out.
 pub struct ShootOpen;
 
