@@ -3,7 +3,9 @@
 //! The docs cross-reference each other by section (play.md's figures link
 //! to the pass in play-history.md that explains them), and a heading
 //! renamed or moved would otherwise leave a link that silently goes
-//! nowhere. Fragments are GitHub's heading slugs.
+//! nowhere. Fragments are GitHub's heading slugs. Code, plans and assets
+//! name pages too (`docs/play-history.md`, the seventh pass): each page
+//! named must exist.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -146,4 +148,84 @@ fn slugs_are_githubs() {
         slug("The grab's floor (issue 15's eighteenth pass)"),
         "the-grabs-floor-issue-15s-eighteenth-pass"
     );
+}
+
+/// Every page under `docs` (a name ending `.md` or `.png`) written in `text`.
+fn pages_named(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("docs/") {
+        rest = &rest[at + 5..];
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+            .collect();
+        let name = name.trim_end_matches('.');
+        if name.ends_with(".md") || name.ends_with(".png") {
+            out.push(format!("docs/{name}"));
+        }
+    }
+    out
+}
+
+/// The text files below `dir`, build output and git's own left out.
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        let name = e.file_name();
+        if p.is_dir() {
+            if name != "target" && name != ".git" && name != "data" {
+                sources(&p, out);
+            }
+        } else if p.extension().is_some_and(|x| {
+            ["rs", "ron", "toml", "py", "sh", "json"]
+                .iter()
+                .any(|k| x == *k)
+        }) {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_docs_page_the_code_plans_and_assets_name_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("Makefile")];
+    for dir in [
+        "src", "plans", "assets", "tests", "benches", "crates", ".ci",
+    ] {
+        sources(&root.join(dir), &mut files);
+    }
+    assert!(files.len() > 100, "the sources are found: {}", files.len());
+    let mut named = 0;
+    let mut missing = Vec::new();
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else {
+            continue;
+        };
+        for page in pages_named(&text) {
+            named += 1;
+            if !root.join(&page).exists() {
+                missing.push(format!("{}: {page}", f.display()));
+            }
+        }
+    }
+    assert!(named > 20, "pages are named in the sources: {named}");
+    assert!(
+        missing.is_empty(),
+        "pages that do not exist:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn page_names_are_found_in_comments_and_strings() {
+    assert_eq!(
+        pages_named("// (docs/play-history.md, the seventh pass). See docs/console.png."),
+        ["docs/play-history.md", "docs/console.png"]
+    );
+    assert!(pages_named("read docs/ and docs/plans").is_empty());
 }
