@@ -7,7 +7,7 @@
 //! name pages too (`docs/play-history.md`, the seventh pass): each page
 //! named must exist.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// GitHub's anchor for a heading: lower case, anything but letters,
@@ -78,6 +78,8 @@ fn pages() -> Vec<PathBuf> {
 fn broken(page: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(page).expect("a page reads");
     let mut out = Vec::new();
+    // Each target's headings, read once however many links lead to it.
+    let mut headings: BTreeMap<PathBuf, BTreeSet<String>> = BTreeMap::new();
     for link in links(&text) {
         if link.contains("://") || link.starts_with("mailto:") || link.contains(' ') {
             continue;
@@ -95,7 +97,9 @@ fn broken(page: &Path) -> Vec<String> {
         if fragment.is_empty() || target.extension().is_none_or(|e| e != "md") {
             continue;
         }
-        let heads = anchors(&std::fs::read_to_string(&target).expect("a target reads"));
+        let heads = headings
+            .entry(target.clone())
+            .or_insert_with(|| anchors(&std::fs::read_to_string(&target).expect("a target reads")));
         if !heads.contains(fragment) {
             out.push(format!("{}: {link}: no such heading", page.display()));
         }

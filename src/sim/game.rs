@@ -454,10 +454,10 @@ impl Match {
             |k| self.physics.pushes(self.robots[k].body, reach),
         );
         for k in turned {
-            let (team, plate) = self.plates[k];
+            let (team, _) = self.plates[k];
+            let link = self.robots[k].firmware.id();
             if let Some(run) = self.teams.iter_mut().find(|t| t.color == team) {
-                let defender = plate == self.defender_plate;
-                let touch = GoalwardTouch::of(step, team, defender, &mut run.app);
+                let touch = GoalwardTouch::of(step, team, link, &mut run.app);
                 self.stats.goalward_touches.push(touch);
             }
         }

@@ -125,19 +125,14 @@ impl TouchWatch {
 }
 
 impl GoalwardTouch {
-    /// The touch in `step` by `team`'s defender (or attacker), with the
-    /// goal and action its last decision in its team's `app` chose.
-    pub fn of(step: Step, team: TeamColor, defender: bool, app: &mut App) -> GoalwardTouch {
-        let (role, link) = if defender {
-            ("defender", Address::Defender)
-        } else {
-            ("attacker", Address::Attacker)
-        };
+    /// The touch in `step` by `team`'s robot `link`, with the goal and
+    /// action its last decision in its team's `app` chose.
+    pub fn of(step: Step, team: TeamColor, link: Address, app: &mut App) -> GoalwardTouch {
         let (goal, action) = doing(app, link);
         GoalwardTouch {
             t: step.t,
             team,
-            role,
+            role: link.name(),
             goal,
             action,
             speed: step.vel.length(),
@@ -147,7 +142,7 @@ impl GoalwardTouch {
 }
 
 /// The goal and action of `link`'s last decision in `app`, `-` for none.
-pub fn doing(app: &mut App, link: Address) -> (String, String) {
+fn doing(app: &mut App, link: Address) -> (String, String) {
     let world = app.world_mut();
     let mut robots = world.query::<(&Controlled, &LastDecision)>();
     robots
